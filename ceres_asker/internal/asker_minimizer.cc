@@ -1,0 +1,311 @@
+// ASKER's outer loop: paper Alg. 1 with the steps of supplement Alg. 2,
+// constants and conventions as pinned down in asker-method.md §2–6.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "ceres/loss_function.h"
+#include "ceres_asker/internal/filter.h"
+#include "ceres_asker/internal/minimizer.h"
+#include "ceres_asker/internal/restoration.h"
+
+namespace ceres_asker {
+namespace internal {
+namespace {
+
+class AskerMinimizer final : public Minimizer {
+ public:
+  AskerMinimizer(const Options& options, ceres::Problem* problem,
+                 Summary* summary)
+      : Minimizer(options, problem, summary),
+        filter_(options.filter_margin),
+        scales_(data_.num_robust(), options.initial_scale),
+        trial_scales_(data_.num_robust(), 0.0) {
+    // The h-term of the cooperative step: μ_h (κ s Δs + ½ c_h Δs²).
+    // Paper (eq. 25–26): κ = 2μ_h, c_h = 2μ_h(1 + λ_h).
+    // Reference (½h):    κ = μ_h,  c_h = μ_h + λ_h.
+    kappa_ = options.half_h_in_step ? options.mu_h : 2.0 * options.mu_h;
+    const int n = data_.num_robust();
+    restoration_.losses.resize(n);
+    restoration_.squared_norms.assign(n, 0.0);
+    restoration_.scales.assign(n, 0.0);
+    for (int k = 0; k < n; ++k) {
+      restoration_.losses[k] =
+          data_.residual_blocks()[data_.robust_blocks()[k]].loss_function;
+    }
+  }
+
+ private:
+  double ScaleCurvature(double lambda_h) const {
+    return options_.half_h_in_step ? options_.mu_h + lambda_h
+                                   : 2.0 * options_.mu_h * (1.0 + lambda_h);
+  }
+
+  // f(θ, s) for the given residual norms and scales, and h(s).
+  void Objective(const std::vector<double>& squared_norms,
+                 const std::vector<double>& scales, double* f,
+                 double* h) const {
+    double fsum = 0.0, hsum = 0.0;
+    for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+      const ResidualBlock& b = data_.residual_blocks()[i];
+      if (b.robust_index < 0) {
+        fsum += 0.5 * squared_norms[i];
+        continue;
+      }
+      const double s = scales[b.robust_index];
+      const double sigma = 1.0 + s * s;
+      double rho[3];
+      b.loss_function->Evaluate(squared_norms[i] / (sigma * sigma), rho);
+      fsum += 0.5 * rho[0];
+      hsum += s * s;
+    }
+    *f = fsum;
+    *h = hsum;
+  }
+
+  // Per-block coefficients of the cooperative step (eq. 13 with the IRLS
+  // majoriser of eq. 20–24), asker-method.md §4.
+  void SetCooperativeModel(double lambda, double lambda_h) {
+    const double c_h = ScaleCurvature(lambda_h);
+    const double c = c_h + lambda;
+    const double sqrt_mu_f = std::sqrt(options_.mu_f);
+    const bool explicit_scales = step_solver_.explicit_scales();
+    std::vector<BlockModel>& models = step_solver_.models();
+    for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+      const ResidualBlock& b = data_.residual_blocks()[i];
+      BlockModel& m = models[i];
+      if (b.robust_index < 0) {
+        m = BlockModel{sqrt_mu_f, 0.0, sqrt_mu_f, 0.0};
+        continue;
+      }
+      const double s = scales_[b.robust_index];
+      const double sigma = 1.0 + s * s;
+      const double r2 = data_.squared_norm(static_cast<int>(i));
+      double rho[3];
+      b.loss_function->Evaluate(r2 / (sigma * sigma), rho);
+      const double omega = std::max(0.0, rho[1]);
+      const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
+      // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
+      const double b_coef = -2.0 * s / sigma * alpha;
+      if (explicit_scales) {
+        m = BlockModel{alpha, 0.0, alpha, b_coef};
+        continue;
+      }
+      const double bb = b_coef * b_coef * r2;
+      const double d = bb + c;
+      const double beta = 1.0 - std::sqrt(c / d);
+      const double epsilon =
+          alpha * ((1.0 - beta) + 2.0 * kappa_ * s * s / (sigma * std::sqrt(c * d)));
+      m = BlockModel{alpha, beta, epsilon, 0.0};
+    }
+    if (explicit_scales) {
+      const double sqrt_q = std::sqrt(c_h);
+      for (int k = 0; k < data_.num_robust(); ++k) {
+        step_solver_.scale_prior_sqrt_curvature()[k] = sqrt_q;
+        step_solver_.scale_prior_offset()[k] = kappa_ * scales_[k] / sqrt_q;
+      }
+      step_solver_.SetScales(scales_);
+    }
+  }
+
+  // Δs_i by back-substitution: −(b_iᵀ(e_i + A_i Δθ) + κ s_i) / d_i.
+  void BackSubstituteScales(double lambda, double lambda_h) {
+    if (step_solver_.explicit_scales()) {
+      for (int k = 0; k < data_.num_robust(); ++k) {
+        trial_scales_[k] = scales_[k] + step_solver_.scale_delta()[k];
+      }
+      return;
+    }
+    const double c = ScaleCurvature(lambda_h) + lambda;
+    const std::vector<double>& jd = step_solver_.jacobian_times_delta();
+    for (int k = 0; k < data_.num_robust(); ++k) {
+      const int i = data_.robust_blocks()[k];
+      const ResidualBlock& b = data_.residual_blocks()[i];
+      const double alpha = step_solver_.model(i).alpha;
+      const double s = scales_[k];
+      const double sigma = 1.0 + s * s;
+      const double b_coef = -2.0 * s / sigma * alpha;
+      const double r2 = data_.squared_norm(i);
+      const double* r = data_.residuals(i);
+      const double* rjd = jd.data() + b.residual_offset;
+      double r_jd = 0.0;
+      for (int e = 0; e < b.num_residuals; ++e) r_jd += r[e] * rjd[e];
+      const double bt_u = b_coef * alpha * (r2 + r_jd);
+      const double d = b_coef * b_coef * r2 + c;
+      trial_scales_[k] = s - (bt_u + kappa_ * s) / d;
+    }
+  }
+
+  // Fills restoration_ from the linearisation at θ^t.
+  void PrepareRestoration() {
+    RestorationInput& in = restoration_;
+    const int n = data_.num_robust();
+    if (in.gradient_rows.empty()) {  // the sparsity is fixed: build it once
+      in.gradient_rows.assign(n + 1, 0);
+      for (int k = 0; k < n; ++k) {
+        const ResidualBlock& b =
+            data_.residual_blocks()[data_.robust_blocks()[k]];
+        in.gradient_rows[k] = static_cast<int>(in.gradient_cols.size());
+        for (int j : b.parameter_blocks) {
+          const ParameterBlock& p = data_.parameters()[j];
+          if (p.constant) continue;
+          for (int t = 0; t < p.tangent_size; ++t) {
+            in.gradient_cols.push_back(p.tangent_offset + t);
+          }
+        }
+      }
+      in.gradient_rows[n] = static_cast<int>(in.gradient_cols.size());
+      in.gradient_values.assign(in.gradient_cols.size(), 0.0);
+      in.plain_gradient.assign(data_.tangent_size(), 0.0);
+      plain_weights_.assign(data_.residual_blocks().size(), 0.0);
+      for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+        if (data_.residual_blocks()[i].loss_function == nullptr) {
+          plain_weights_[i] = 1.0;
+        }
+      }
+    }
+    for (int k = 0; k < n; ++k) {
+      const int i = data_.robust_blocks()[k];
+      in.squared_norms[k] = data_.squared_norm(i);
+      in.scales[k] = scales_[k];
+      data_.BlockGradient(i, in.gradient_values.data() + in.gradient_rows[k]);
+    }
+    std::fill(in.plain_gradient.begin(), in.plain_gradient.end(), 0.0);
+    data_.AccumulateGradient(plain_weights_, in.plain_gradient.data());
+    in.plain_cost = 0.0;
+    for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+      if (plain_weights_[i] != 0.0) in.plain_cost += 0.5 * data_.squared_norm(i);
+    }
+  }
+
+  void Minimize() override {
+    const int max_iterations = options_.max_num_iterations;
+    double lambda = options_.initial_lambda;
+    double lambda_h = options_.initial_lambda_h;
+    double f, h;
+    Objective(data_.squared_norms(), scales_, &f, &h);
+    double previous_f = f;
+
+    IterationRecord record0;
+    record0.cost = current_cost_;
+    record0.f = f;
+    record0.h = h;
+    record0.lambda = lambda;
+    record0.lambda_h = lambda_h;
+    final_scales_ = scales_;
+    if (!EndIteration(&record0)) return;
+
+    for (int t = 1; t <= max_iterations; ++t) {
+      if (t > 1 && h <= options_.constraint_tolerance &&
+          std::abs(previous_f - f) <= options_.function_tolerance * std::abs(f)) {
+        std::ostringstream m;
+        m << "Feasible and stationary: h = " << h
+          << " <= constraint_tolerance = " << options_.constraint_tolerance
+          << " and |Δf|/f = " << std::abs(previous_f - f) / std::abs(f)
+          << " <= function_tolerance = " << options_.function_tolerance
+          << ".";
+        SetTermination(ceres::CONVERGENCE, m.str());
+        return;
+      }
+      IterationRecord record;
+      record.iteration = t;
+      filter_.AddTemporary(f, h);
+
+      // Cooperative step (eq. 13). A failed solve raises λ and tries again.
+      StepStatus status = StepStatus::kLinearSolverFailure;
+      std::string solver_message;
+      while (true) {
+        SetCooperativeModel(lambda, lambda_h);
+        status = ComputeStep(lambda, &solver_message);
+        if (status == StepStatus::kSuccess) break;
+        ++record.linear_solver_failures;
+        ++summary_->num_linear_solver_failures;
+        if (record.linear_solver_failures > options_.max_linear_solver_failures) {
+          SetTermination(ceres::FAILURE,
+                         "The linear solver failed " +
+                             std::to_string(record.linear_solver_failures) +
+                             " times in iteration " + std::to_string(t) +
+                             " (last: " + solver_message +
+                             "). The best iterate is in the problem.");
+          return;
+        }
+        lambda *= options_.lambda_increase;
+      }
+      record.lambda = lambda;
+      record.lambda_h = lambda_h;
+
+      BackSubstituteScales(lambda, lambda_h);
+      double trial_f = 0.0, trial_h = 0.0;
+      bool acceptable = EvaluateTrial();
+      if (acceptable) {
+        Objective(data_.trial_squared_norms(), trial_scales_, &trial_f, &trial_h);
+        acceptable = filter_.IsAcceptable(trial_f, trial_h);
+      }
+
+      double new_f, new_h;
+      if (acceptable) {
+        record.step_kind = StepKind::kCooperative;
+        record.step_is_accepted = true;
+        ++summary_->num_cooperative_steps;
+        scales_.swap(trial_scales_);
+        new_f = trial_f;
+        new_h = trial_h;
+        lambda = std::max(lambda / options_.lambda_decrease, options_.min_lambda);
+        lambda_h *= options_.lambda_h_decrease;
+        if (!Linearize()) return;  // a finite trial that fails with Jacobians
+        current_cost_ = data_.Cost(data_.squared_norms());
+        data_.SaveState(&state_);
+      } else {
+        // Restoration (eq. 14–15): θ stays, s moves along −s.
+        data_.RestoreState(state_);
+        record.step_kind = StepKind::kRestoration;
+        ++summary_->num_restoration_steps;
+        PrepareRestoration();
+        const RestorationResult r = ComputeRestorationStep(
+            restoration_, filter_, options_.restoration_grid_size,
+            options_.restoration_max_gamma, &trial_scales_, &gradient_);
+        scales_.swap(trial_scales_);
+        record.gamma = r.gamma;
+        new_f = r.f;
+        new_h = r.h;
+        lambda = options_.initial_lambda;
+        lambda_h = options_.initial_lambda_h;
+      }
+      if (new_f < f) {
+        filter_.DropTemporary();
+      } else {
+        filter_.KeepTemporary();
+      }
+      previous_f = f;
+      f = new_f;
+      h = new_h;
+      final_scales_ = scales_;
+      summary_->final_f = f;
+      summary_->final_h = h;
+      record.cost = current_cost_;
+      record.f = f;
+      record.h = h;
+      record.filter_size = filter_.size();
+      if (!EndIteration(&record)) return;
+    }
+  }
+
+  Filter filter_;
+  double kappa_ = 0.0;
+  std::vector<double> scales_;
+  std::vector<double> trial_scales_;
+  RestorationInput restoration_;
+  std::vector<double> plain_weights_;
+  std::vector<double> gradient_;
+};
+
+}  // namespace
+
+void RunAsker(const Options& options, ceres::Problem* problem,
+              Summary* summary) {
+  AskerMinimizer minimizer(options, problem, summary);
+  minimizer.Run();
+}
+
+}  // namespace internal
+}  // namespace ceres_asker

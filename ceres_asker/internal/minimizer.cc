@@ -1,0 +1,196 @@
+#include "ceres_asker/internal/minimizer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "ceres/loss_function.h"
+
+namespace ceres_asker {
+namespace internal {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t)
+      .count();
+}
+
+}  // namespace
+
+Minimizer::Minimizer(const Options& options, ceres::Problem* problem,
+                     Summary* summary)
+    : options_(options),
+      problem_(problem),
+      summary_(summary),
+      data_(*problem, options.solver_options.num_threads),
+      step_solver_(&data_, *problem, options.solver_options,
+                   options.scale_handling == ScaleHandling::kExplicitBlocks &&
+                       options.method == Method::kAsker),
+      start_(std::chrono::steady_clock::now()) {
+  summary_->num_residual_blocks =
+      static_cast<int>(data_.residual_blocks().size());
+  summary_->num_robust_residual_blocks = data_.num_robust();
+  summary_->num_parameter_blocks = static_cast<int>(data_.parameters().size());
+  summary_->num_parameters = data_.ambient_size();
+  summary_->num_residuals = data_.num_residuals();
+  summary_->iterations.reserve(options.max_num_iterations + 1);
+  final_scales_.assign(data_.num_robust(), 0.0);
+  summary_->preprocessor_time_in_seconds = SecondsSince(start_);
+}
+
+double Minimizer::Elapsed() const { return SecondsSince(start_); }
+
+bool Minimizer::OutOfTime() const {
+  return Elapsed() > options_.max_solver_time_in_seconds;
+}
+
+void Minimizer::SetTermination(ceres::TerminationType type,
+                               const std::string& message) {
+  summary_->termination_type = type;
+  summary_->message = message;
+  terminated_ = true;
+}
+
+bool Minimizer::Linearize() {
+  const auto t = std::chrono::steady_clock::now();
+  std::string error;
+  const bool ok = data_.Linearize(&error);
+  evaluation_time_ += SecondsSince(t);
+  if (!ok) SetTermination(ceres::FAILURE, "Evaluation failed: " + error);
+  return ok;
+}
+
+bool Minimizer::EvaluateTrial() {
+  const auto t = std::chrono::steady_clock::now();
+  const bool ok = data_.EvaluateTrial(nullptr);
+  evaluation_time_ += SecondsSince(t);
+  return ok;
+}
+
+StepStatus Minimizer::ComputeStep(double lambda, std::string* message) {
+  const auto t = std::chrono::steady_clock::now();
+  const StepStatus status = step_solver_.Compute(
+      lambda, state_, options_.max_relative_block_step, message);
+  solve_time_ += SecondsSince(t);
+  return status;
+}
+
+bool Minimizer::Start() {
+  data_.SaveState(&state_);
+  std::string error;
+  const auto t = std::chrono::steady_clock::now();
+  const bool ok = data_.Linearize(&error);
+  evaluation_time_ += SecondsSince(t);
+  if (!ok) {
+    SetTermination(ceres::FAILURE,
+                   "The initial point cannot be evaluated: " + error +
+                       ". The parameters are unchanged.");
+    return false;
+  }
+  current_cost_ = data_.Cost(data_.squared_norms());
+  best_cost_ = current_cost_;
+  best_state_ = state_;
+  summary_->initial_cost = current_cost_;
+  return true;
+}
+
+bool Minimizer::EndIteration(IterationRecord* record) {
+  if (record->cost < best_cost_) {
+    best_cost_ = record->cost;
+    data_.SaveState(&best_state_);
+  }
+  record->best_cost = best_cost_;
+  const double now = Elapsed();
+  record->cumulative_time_in_seconds = now;
+  record->iteration_time_in_seconds = now - last_record_time_;
+  last_record_time_ = now;
+  summary_->iterations.push_back(*record);
+  if (options_.minimizer_progress_to_stdout) {
+    std::printf(
+        "%4d %-12s cost % .6e best % .6e f % .6e h % .3e lambda %.1e "
+        "filter %d  %.3fs\n",
+        record->iteration, StepKindToString(record->step_kind), record->cost,
+        record->best_cost, record->f, record->h, record->lambda,
+        record->filter_size, record->iteration_time_in_seconds);
+    std::fflush(stdout);
+  }
+  for (IterationCallback* callback : options_.callbacks) {
+    const ceres::CallbackReturnType r = (*callback)(*record);
+    if (r == ceres::SOLVER_ABORT) {
+      SetTermination(ceres::USER_FAILURE,
+                     "User callback returned SOLVER_ABORT at iteration " +
+                         std::to_string(record->iteration) + ".");
+      return false;
+    }
+    if (r == ceres::SOLVER_TERMINATE_SUCCESSFULLY) {
+      SetTermination(ceres::USER_SUCCESS,
+                     "User callback returned SOLVER_TERMINATE_SUCCESSFULLY "
+                     "at iteration " +
+                         std::to_string(record->iteration) + ".");
+      return false;
+    }
+  }
+  if (OutOfTime()) {
+    std::ostringstream m;
+    m << "Maximum solver time reached. Elapsed: " << now
+      << " s >= max_solver_time_in_seconds: "
+      << options_.max_solver_time_in_seconds << " s.";
+    SetTermination(ceres::NO_CONVERGENCE, m.str());
+    return false;
+  }
+  return true;
+}
+
+void Minimizer::Run() {
+  if (!Start()) {
+    Finish();
+    return;
+  }
+  Minimize();
+  if (!terminated_) {
+    SetTermination(ceres::NO_CONVERGENCE,
+                   "Maximum number of iterations reached. Number of "
+                   "iterations: " +
+                       std::to_string(options_.max_num_iterations) + ".");
+  }
+  data_.RestoreState(best_state_);
+  Finish();
+}
+
+void Minimizer::Finish() {
+  summary_->evaluation_time_in_seconds = evaluation_time_;
+  const ceres::Solver::Summary& last = step_solver_.last_ceres_summary();
+  summary_->linear_solver_type_used =
+      last.termination_type == ceres::FAILURE && last.num_residual_blocks == -1
+          ? options_.solver_options.linear_solver_type
+          : last.linear_solver_type_used;
+  summary_->num_threads_used =
+      last.num_threads_used > 0 ? last.num_threads_used
+                                : options_.solver_options.num_threads;
+  summary_->linear_solver_time_in_seconds = solve_time_;
+  if (summary_->initial_cost >= 0.0) {
+    // The returned parameters' own cost, the way Ceres computes it.
+    ceres::Problem::EvaluateOptions eval;
+    eval.num_threads = data_.num_threads();
+    double cost = 0.0;
+    problem_->Evaluate(eval, &cost, nullptr, nullptr, nullptr);
+    summary_->final_cost = cost;
+    data_.EvaluateTrial(nullptr);
+    const std::vector<double>& sq = data_.trial_squared_norms();
+    summary_->robust_blocks.resize(data_.num_robust());
+    for (int k = 0; k < data_.num_robust(); ++k) {
+      const ResidualBlock& b = data_.residual_blocks()[data_.robust_blocks()[k]];
+      RobustBlockState& out = summary_->robust_blocks[k];
+      out.residual_block_id = b.id;
+      out.scale = final_scales_[k];
+      out.residual_norm = std::sqrt(sq[data_.robust_blocks()[k]]);
+      double rho[3];
+      b.loss_function->Evaluate(sq[data_.robust_blocks()[k]], rho);
+      out.weight = std::max(0.0, rho[1]);
+    }
+  }
+  summary_->total_time_in_seconds = Elapsed();
+}
+
+}  // namespace internal
+}  // namespace ceres_asker

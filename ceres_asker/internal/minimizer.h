@@ -1,0 +1,82 @@
+// What every method shares: the problem's data, the step solver, the clock,
+// the best iterate, the iteration records and the callbacks.
+#ifndef CERES_ASKER_INTERNAL_MINIMIZER_H_
+#define CERES_ASKER_INTERNAL_MINIMIZER_H_
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "ceres/problem.h"
+#include "ceres_asker/internal/problem_data.h"
+#include "ceres_asker/internal/step_solver.h"
+#include "ceres_asker/options.h"
+#include "ceres_asker/summary.h"
+
+namespace ceres_asker {
+namespace internal {
+
+class Minimizer {
+ public:
+  Minimizer(const Options& options, ceres::Problem* problem, Summary* summary);
+  virtual ~Minimizer() = default;
+
+  // Runs the method and fills the summary. The parameters are left at the
+  // best iterate.
+  void Run();
+
+ protected:
+  // The method's loop. Returns with termination set (SetTermination).
+  virtual void Minimize() = 0;
+
+  // Evaluates the linearisation at the start; false (with FAILURE set) if
+  // the starting point cannot be evaluated.
+  bool Start();
+  // Records an iteration (fills times, best cost; tracks the best state
+  // from the current parameter values when record.cost is the lowest) and
+  // runs the callbacks. Returns false if the run must stop (a callback said
+  // so, or the time limit passed); the termination is then set.
+  bool EndIteration(IterationRecord* record);
+  void SetTermination(ceres::TerminationType type, const std::string& message);
+  double Elapsed() const;
+  bool OutOfTime() const;
+
+  // Re-linearises at the current parameters; on failure sets FAILURE.
+  bool Linearize();
+  // Evaluates the trial residual norms at the current parameters.
+  bool EvaluateTrial();
+  // Timed StepSolver::Compute.
+  StepStatus ComputeStep(double lambda, std::string* message);
+
+  const Options& options_;
+  ceres::Problem* problem_;
+  Summary* summary_;
+  ProblemData data_;
+  StepSolver step_solver_;
+  std::vector<double> state_;       // the linearisation point
+  std::vector<double> best_state_;  // lowest Ψ so far
+  double best_cost_ = 0.0;
+  double current_cost_ = 0.0;      // Ψ at the current iterate
+  bool terminated_ = false;
+  std::vector<double> final_scales_;  // per robust block, for the summary
+
+ private:
+  void Finish();
+  std::chrono::steady_clock::time_point start_;
+  double evaluation_time_ = 0.0;
+  double solve_time_ = 0.0;
+  double last_record_time_ = 0.0;
+};
+
+// The method-specific minimisers.
+void RunAsker(const Options& options, ceres::Problem* problem,
+              Summary* summary);
+void RunIrlsFamily(const Options& options, ceres::Problem* problem,
+                   Summary* summary);
+void RunCeres(const Options& options, ceres::Problem* problem,
+              Summary* summary);
+
+}  // namespace internal
+}  // namespace ceres_asker
+
+#endif  // CERES_ASKER_INTERNAL_MINIMIZER_H_

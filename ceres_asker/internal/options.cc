@@ -1,0 +1,133 @@
+#include "ceres_asker/options.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace ceres_asker {
+namespace {
+
+// Each check names the field, its value and the violated constraint, in the
+// style of ceres::Solver::Options::IsValid.
+class Validator {
+ public:
+  explicit Validator(std::string* error) : error_(error) {}
+  bool ok() const { return ok_; }
+
+  template <typename T>
+  void Check(bool condition, const char* field, T value,
+             const char* constraint) {
+    if (!ok_ || condition) return;
+    ok_ = false;
+    if (error_ != nullptr) {
+      std::ostringstream out;
+      out << "Options::" << field << " = " << value << ": must be "
+          << constraint << ".";
+      *error_ = out.str();
+    }
+  }
+
+ private:
+  std::string* error_;
+  bool ok_ = true;
+};
+
+bool Finite(double x) { return std::isfinite(x); }
+
+}  // namespace
+
+const char* MethodToString(Method method) {
+  switch (method) {
+    case Method::kAsker: return "asker";
+    case Method::kIrls: return "irls";
+    case Method::kGnc: return "gnc";
+    case Method::kLmMoo: return "moo";
+    case Method::kCeres: return "ceres";
+  }
+  return "unknown";
+}
+
+bool StringToMethod(const std::string& name, Method* method) {
+  if (name == "asker") *method = Method::kAsker;
+  else if (name == "irls") *method = Method::kIrls;
+  else if (name == "gnc") *method = Method::kGnc;
+  else if (name == "moo" || name == "lm_moo") *method = Method::kLmMoo;
+  else if (name == "ceres") *method = Method::kCeres;
+  else return false;
+  return true;
+}
+
+// solver_options keeps Ceres' own defaults: the inner solves use whatever
+// a plain ceres::Solve on the same problem would.
+Options::Options() = default;
+
+Options Options::Reference() {
+  Options options;
+  options.initial_lambda = 0.1;
+  options.half_h_in_step = true;
+  return options;
+}
+
+bool Options::IsValid(std::string* error) const {
+  Validator v(error);
+  v.Check(max_num_iterations >= 0, "max_num_iterations", max_num_iterations,
+          ">= 0");
+  v.Check(max_solver_time_in_seconds >= 0.0, "max_solver_time_in_seconds",
+          max_solver_time_in_seconds, ">= 0");
+  v.Check(Finite(initial_scale) && initial_scale >= 0.0, "initial_scale",
+          initial_scale, "finite and >= 0");
+  v.Check(Finite(mu_f) && mu_f > 0.0, "mu_f", mu_f, "finite and > 0");
+  v.Check(Finite(mu_h) && mu_h > 0.0, "mu_h", mu_h, "finite and > 0");
+  v.Check(Finite(filter_margin) && filter_margin >= 0.0 && filter_margin < 1.0,
+          "filter_margin", filter_margin, "in [0, 1)");
+  v.Check(Finite(initial_lambda) && initial_lambda > 0.0, "initial_lambda",
+          initial_lambda, "finite and > 0");
+  v.Check(Finite(min_lambda) && min_lambda > 0.0 && min_lambda <= initial_lambda,
+          "min_lambda", min_lambda, "> 0 and <= initial_lambda");
+  v.Check(Finite(lambda_decrease) && lambda_decrease >= 1.0, "lambda_decrease",
+          lambda_decrease, ">= 1");
+  v.Check(Finite(lambda_increase) && lambda_increase > 1.0, "lambda_increase",
+          lambda_increase, "> 1");
+  v.Check(Finite(initial_lambda_h) && initial_lambda_h >= 0.0,
+          "initial_lambda_h", initial_lambda_h, "finite and >= 0");
+  v.Check(Finite(lambda_h_decrease) && lambda_h_decrease > 0.0 &&
+              lambda_h_decrease <= 1.0,
+          "lambda_h_decrease", lambda_h_decrease, "in (0, 1]");
+  v.Check(restoration_grid_size >= 2, "restoration_grid_size",
+          restoration_grid_size, ">= 2");
+  v.Check(Finite(restoration_max_gamma) && restoration_max_gamma > 0.0 &&
+              restoration_max_gamma <= 1.0,
+          "restoration_max_gamma", restoration_max_gamma, "in (0, 1]");
+  v.Check(Finite(constraint_tolerance) && constraint_tolerance >= 0.0,
+          "constraint_tolerance", constraint_tolerance, "finite and >= 0");
+  v.Check(Finite(function_tolerance) && function_tolerance >= 0.0,
+          "function_tolerance", function_tolerance, "finite and >= 0");
+  v.Check(max_relative_block_step >= 0.0, "max_relative_block_step",
+          max_relative_block_step, ">= 0 (0 disables the guard)");
+  v.Check(max_linear_solver_failures >= 0, "max_linear_solver_failures",
+          max_linear_solver_failures, ">= 0");
+  v.Check(Finite(irls_initial_lambda) && irls_initial_lambda > 0.0,
+          "irls_initial_lambda", irls_initial_lambda, "finite and > 0");
+  v.Check(Finite(irls_min_lambda) && irls_min_lambda > 0.0 &&
+              irls_min_lambda <= irls_initial_lambda,
+          "irls_min_lambda", irls_min_lambda,
+          "> 0 and <= irls_initial_lambda");
+  v.Check(gnc_levels >= 1 && gnc_levels <= 30, "gnc_levels", gnc_levels,
+          "in [1, 30]");
+  v.Check(Finite(moo_cosine_threshold) && moo_cosine_threshold >= -1.0 &&
+              moo_cosine_threshold <= 1.0,
+          "moo_cosine_threshold", moo_cosine_threshold, "in [-1, 1]");
+  for (size_t k = 0; k < callbacks.size(); ++k) {
+    v.Check(callbacks[k] != nullptr, "callbacks", "[null entry]", "non-null");
+  }
+  if (!v.ok()) return false;
+  std::string ceres_error;
+  if (!solver_options.IsValid(&ceres_error)) {
+    if (error != nullptr) {
+      *error = "Options::solver_options is invalid: " + ceres_error;
+    }
+    return false;
+  }
+  return true;
+}
+
+}  // namespace ceres_asker

@@ -1,0 +1,249 @@
+#include "ceres_asker/internal/problem_data.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+#include "ceres/cost_function.h"
+#include "ceres/loss_function.h"
+#include "ceres/manifold.h"
+#include "glog/logging.h"
+
+namespace ceres_asker {
+namespace internal {
+
+ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
+    : num_threads_(std::max(1, num_threads)) {
+  std::vector<double*> values;
+  problem.GetParameterBlocks(&values);
+  std::unordered_map<const double*, int> index_of;
+  index_of.reserve(values.size());
+  parameters_.resize(values.size());
+  int plus_jacobian_size = 0;
+  for (size_t j = 0; j < values.size(); ++j) {
+    ParameterBlock& p = parameters_[j];
+    p.values = values[j];
+    p.size = problem.ParameterBlockSize(values[j]);
+    p.tangent_size = problem.ParameterBlockTangentSize(values[j]);
+    p.manifold = problem.GetManifold(values[j]);
+    p.constant = problem.IsParameterBlockConstant(values[j]);
+    p.state_offset = ambient_size_;
+    ambient_size_ += p.size;
+    p.tangent_offset = p.constant ? -1 : tangent_size_;
+    if (!p.constant) tangent_size_ += p.tangent_size;
+    p.plus_jacobian_offset = plus_jacobian_size;
+    if (!p.constant && p.manifold != nullptr) {
+      plus_jacobian_size += p.size * p.tangent_size;
+    }
+    index_of[values[j]] = static_cast<int>(j);
+  }
+  plus_jacobians_.assign(plus_jacobian_size, 0.0);
+
+  std::vector<ceres::ResidualBlockId> ids;
+  problem.GetResidualBlocks(&ids);
+  blocks_.resize(ids.size());
+  int jacobian_size = 0;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    ResidualBlock& b = blocks_[i];
+    b.id = ids[i];
+    b.cost_function = problem.GetCostFunctionForResidualBlock(ids[i]);
+    b.loss_function = problem.GetLossFunctionForResidualBlock(ids[i]);
+    b.num_residuals = b.cost_function->num_residuals();
+    problem.GetParameterBlocksForResidualBlock(ids[i], &b.parameter_values);
+    b.residual_offset = num_residuals_;
+    num_residuals_ += b.num_residuals;
+    b.jacobian_offset = jacobian_size;
+    for (double* v : b.parameter_values) {
+      const int j = index_of.at(v);
+      b.parameter_blocks.push_back(j);
+      if (!parameters_[j].constant) {
+        jacobian_size += b.num_residuals * parameters_[j].size;
+      }
+    }
+    if (b.loss_function != nullptr) {
+      b.robust_index = static_cast<int>(robust_blocks_.size());
+      robust_blocks_.push_back(static_cast<int>(i));
+    }
+  }
+  residuals_.assign(num_residuals_, 0.0);
+  jacobians_.assign(jacobian_size, 0.0);
+  squared_norms_.assign(blocks_.size(), 0.0);
+  trial_residuals_.assign(num_residuals_, 0.0);
+  trial_squared_norms_.assign(blocks_.size(), 0.0);
+  block_ok_.assign(blocks_.size(), 1);
+  for (ResidualBlock& b : blocks_) {
+    int offset = b.jacobian_offset;
+    for (int j : b.parameter_blocks) {
+      if (parameters_[j].constant) {
+        b.jacobian_pointers.push_back(nullptr);
+      } else {
+        b.jacobian_pointers.push_back(jacobians_.data() + offset);
+        offset += b.num_residuals * parameters_[j].size;
+      }
+    }
+  }
+}
+
+bool ProblemData::Evaluate(bool with_jacobians, std::string* error) {
+  const int n = static_cast<int>(blocks_.size());
+#pragma omp parallel for num_threads(num_threads_) schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const ResidualBlock& b = blocks_[i];
+    double* r = (with_jacobians ? residuals_.data() : trial_residuals_.data()) +
+                b.residual_offset;
+    double* const* jac =
+        with_jacobians ? const_cast<double* const*>(b.jacobian_pointers.data())
+                       : nullptr;
+    bool ok = b.cost_function->Evaluate(b.parameter_values.data(), r,
+                                        const_cast<double**>(jac));
+    double sq = 0.0;
+    for (int k = 0; k < b.num_residuals; ++k) sq += r[k] * r[k];
+    ok = ok && std::isfinite(sq);
+    if (ok && with_jacobians) {
+      for (size_t k = 0; k < b.parameter_blocks.size() && ok; ++k) {
+        const double* J = b.jacobian_pointers[k];
+        if (J == nullptr) continue;
+        const int m = b.num_residuals * parameters_[b.parameter_blocks[k]].size;
+        for (int e = 0; e < m; ++e) {
+          if (!std::isfinite(J[e])) {
+            ok = false;
+            break;
+          }
+        }
+      }
+    }
+    (with_jacobians ? squared_norms_ : trial_squared_norms_)[i] = sq;
+    block_ok_[i] = ok ? 1 : 0;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!block_ok_[i]) {
+      if (error != nullptr) {
+        std::ostringstream out;
+        out << "residual block " << i << " (of " << n << ") "
+            << (with_jacobians ? "or its Jacobian " : "")
+            << "could not be evaluated or is not finite";
+        *error = out.str();
+      }
+      return false;
+    }
+  }
+  if (with_jacobians) {
+    for (const ParameterBlock& p : parameters_) {
+      if (p.constant || p.manifold == nullptr) continue;
+      if (!p.manifold->PlusJacobian(
+              p.values, plus_jacobians_.data() + p.plus_jacobian_offset)) {
+        if (error != nullptr) *error = "Manifold::PlusJacobian failed";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void ProblemData::SaveState(std::vector<double>* state) const {
+  state->resize(ambient_size_);
+  for (const ParameterBlock& p : parameters_) {
+    std::copy(p.values, p.values + p.size, state->data() + p.state_offset);
+  }
+}
+
+void ProblemData::RestoreState(const std::vector<double>& state) const {
+  for (const ParameterBlock& p : parameters_) {
+    if (p.constant) continue;
+    std::copy(state.data() + p.state_offset,
+              state.data() + p.state_offset + p.size, p.values);
+  }
+}
+
+bool ProblemData::TangentDelta(const std::vector<double>& state,
+                               double* delta) const {
+  for (const ParameterBlock& p : parameters_) {
+    if (p.constant) continue;
+    const double* x0 = state.data() + p.state_offset;
+    double* d = delta + p.tangent_offset;
+    if (p.manifold == nullptr) {
+      for (int k = 0; k < p.size; ++k) d[k] = p.values[k] - x0[k];
+    } else if (!p.manifold->Minus(p.values, x0, d)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+int ProblemData::BlockGradient(int block, double* out) const {
+  const ResidualBlock& b = blocks_[block];
+  const double* r = residuals_.data() + b.residual_offset;
+  int n = 0;
+  for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+    const double* J = b.jacobian_pointers[k];
+    if (J == nullptr) continue;
+    const ParameterBlock& p = parameters_[b.parameter_blocks[k]];
+    double* g = out + n;
+    std::fill(g, g + p.tangent_size, 0.0);
+    if (p.manifold == nullptr) {
+      for (int e = 0; e < b.num_residuals; ++e) {
+        for (int c = 0; c < p.size; ++c) g[c] += J[e * p.size + c] * r[e];
+      }
+    } else {
+      const double* P = plus_jacobians_.data() + p.plus_jacobian_offset;
+      for (int e = 0; e < b.num_residuals; ++e) {
+        for (int a = 0; a < p.size; ++a) {
+          const double jr = J[e * p.size + a] * r[e];
+          for (int t = 0; t < p.tangent_size; ++t) {
+            g[t] += jr * P[a * p.tangent_size + t];
+          }
+        }
+      }
+    }
+    n += p.tangent_size;
+  }
+  return n;
+}
+
+void ProblemData::AccumulateGradient(const std::vector<double>& block_weights,
+                                     double* gradient) const {
+  double local[256];
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    const double w = block_weights[i];
+    if (w == 0.0) continue;
+    const ResidualBlock& b = blocks_[i];
+    int k = 0;
+    std::vector<double> heap;
+    double* g = local;
+    int need = 0;
+    for (int j : b.parameter_blocks) {
+      if (!parameters_[j].constant) need += parameters_[j].tangent_size;
+    }
+    if (need > 256) {
+      heap.resize(need);
+      g = heap.data();
+    }
+    BlockGradient(static_cast<int>(i), g);
+    for (int j : b.parameter_blocks) {
+      const ParameterBlock& p = parameters_[j];
+      if (p.constant) continue;
+      for (int t = 0; t < p.tangent_size; ++t) {
+        gradient[p.tangent_offset + t] += w * g[k++];
+      }
+    }
+  }
+}
+
+double ProblemData::Cost(const std::vector<double>& squared_norms) const {
+  double cost = 0.0;
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    const double sq = squared_norms[i];
+    if (blocks_[i].loss_function == nullptr) {
+      cost += 0.5 * sq;
+    } else {
+      double rho[3];
+      blocks_[i].loss_function->Evaluate(sq, rho);
+      cost += 0.5 * rho[0];
+    }
+  }
+  return cost;
+}
+
+}  // namespace internal
+}  // namespace ceres_asker

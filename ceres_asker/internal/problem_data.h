@@ -1,0 +1,123 @@
+// A flat, read-only description of the user's ceres::Problem plus the buffers
+// that hold one evaluation of it (residuals, Jacobians, Plus-Jacobians).
+//
+// Everything is sized once, when the solve starts; the iterations only write
+// into these buffers. Cost functions are called directly, in parallel over
+// residual blocks, with the parameter arrays the problem holds.
+#ifndef CERES_ASKER_INTERNAL_PROBLEM_DATA_H_
+#define CERES_ASKER_INTERNAL_PROBLEM_DATA_H_
+
+#include <string>
+#include <vector>
+
+#include "ceres/problem.h"
+
+namespace ceres_asker {
+namespace internal {
+
+struct ParameterBlock {
+  double* values = nullptr;
+  int size = 0;          // ambient
+  int tangent_size = 0;
+  const ceres::Manifold* manifold = nullptr;  // not owned; null = Euclidean
+  bool constant = false;
+  int state_offset = 0;    // into the ambient state vector
+  int tangent_offset = 0;  // into the tangent vector (−1 if constant)
+  int plus_jacobian_offset = 0;  // into plus_jacobians (size × tangent_size)
+};
+
+struct ResidualBlock {
+  ceres::ResidualBlockId id = nullptr;
+  const ceres::CostFunction* cost_function = nullptr;  // not owned
+  const ceres::LossFunction* loss_function = nullptr;  // not owned; may be null
+  int num_residuals = 0;
+  std::vector<int> parameter_blocks;  // indices into ProblemData::parameters
+  std::vector<double*> parameter_values;
+  std::vector<double*> jacobian_pointers;  // null for constant blocks
+  int residual_offset = 0;
+  int jacobian_offset = 0;
+  int robust_index = -1;  // index among robust blocks, −1 if plain
+};
+
+class ProblemData {
+ public:
+  // Reads the structure of *problem (not owned; must outlive this object).
+  explicit ProblemData(const ceres::Problem& problem, int num_threads);
+
+  const std::vector<ParameterBlock>& parameters() const { return parameters_; }
+  const std::vector<ResidualBlock>& residual_blocks() const { return blocks_; }
+  const std::vector<int>& robust_blocks() const { return robust_blocks_; }
+  int num_robust() const { return static_cast<int>(robust_blocks_.size()); }
+  int ambient_size() const { return ambient_size_; }
+  int tangent_size() const { return tangent_size_; }
+  int num_residuals() const { return num_residuals_; }
+  int num_threads() const { return num_threads_; }
+
+  // Evaluates every residual block at the values currently in the parameter
+  // arrays. Linearize() fills the linearisation buffers (residuals,
+  // Jacobians, Plus-Jacobians) that the steps are computed from;
+  // EvaluateTrial() fills only the trial residual norms, so a refused trial
+  // leaves the linearisation intact. Both return false (and name the block
+  // in *error) if a cost function failed or produced a non-finite value.
+  bool Linearize(std::string* error) { return Evaluate(true, error); }
+  bool EvaluateTrial(std::string* error) { return Evaluate(false, error); }
+
+  const double* residuals(int block) const {
+    return residuals_.data() + blocks_[block].residual_offset;
+  }
+  const double* jacobian(int block, int k) const {
+    return blocks_[block].jacobian_pointers[k];
+  }
+  const double* plus_jacobian(int parameter_block) const {
+    return plus_jacobians_.data() +
+           parameters_[parameter_block].plus_jacobian_offset;
+  }
+  // ‖r_i‖² at the linearisation point and at the last trial point.
+  double squared_norm(int block) const { return squared_norms_[block]; }
+  const std::vector<double>& squared_norms() const { return squared_norms_; }
+  const std::vector<double>& trial_squared_norms() const {
+    return trial_squared_norms_;
+  }
+
+  // Adds w_b · (J_b P)ᵀ r_b of the linearisation, for every block b, to
+  // gradient (tangent size): the gradient of Σ_b ½ w_b ‖r_b‖² with the
+  // weights held fixed.
+  void AccumulateGradient(const std::vector<double>& block_weights,
+                          double* gradient) const;
+  // (J_b P)ᵀ r_b of one block, its non-constant parameter blocks' tangent
+  // segments one after another, into out; returns the number written.
+  int BlockGradient(int block, double* out) const;
+
+  // Copies the values of the non-constant parameter blocks to / from an
+  // ambient state vector of ambient_size().
+  void SaveState(std::vector<double>* state) const;
+  void RestoreState(const std::vector<double>& state) const;
+  // Tangent displacement Minus(current, state) of every non-constant block.
+  bool TangentDelta(const std::vector<double>& state, double* delta) const;
+
+  // The problem's own cost ½ Σ ρ_i(‖r_i‖²) for the given residual norms.
+  double Cost(const std::vector<double>& squared_norms) const;
+
+ private:
+  bool Evaluate(bool with_jacobians, std::string* error);
+
+  std::vector<ParameterBlock> parameters_;
+  std::vector<ResidualBlock> blocks_;
+  std::vector<int> robust_blocks_;
+  int ambient_size_ = 0;
+  int tangent_size_ = 0;
+  int num_residuals_ = 0;
+  int num_threads_ = 1;
+  std::vector<double> residuals_;
+  std::vector<double> jacobians_;
+  std::vector<double> plus_jacobians_;
+  std::vector<double> squared_norms_;
+  std::vector<double> trial_residuals_;
+  std::vector<double> trial_squared_norms_;
+  std::vector<char> block_ok_;
+};
+
+}  // namespace internal
+}  // namespace ceres_asker
+
+#endif  // CERES_ASKER_INTERNAL_PROBLEM_DATA_H_

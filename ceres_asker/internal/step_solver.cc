@@ -1,0 +1,319 @@
+#include "ceres_asker/internal/step_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "ceres/cost_function.h"
+#include "ceres/manifold.h"
+#include "ceres/sized_cost_function.h"
+#include "glog/logging.h"
+
+namespace ceres_asker {
+namespace internal {
+namespace {
+
+// Jδ for one residual block, into out (num_residuals).
+void JacobianTimesDelta(const ProblemData& data, int block,
+                        const double* ambient_delta, double* out) {
+  const ResidualBlock& b = data.residual_blocks()[block];
+  std::fill(out, out + b.num_residuals, 0.0);
+  for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+    const double* J = b.jacobian_pointers[k];
+    if (J == nullptr) continue;
+    const ParameterBlock& p = data.parameters()[b.parameter_blocks[k]];
+    const double* u = ambient_delta + p.state_offset;
+    for (int row = 0; row < b.num_residuals; ++row) {
+      const double* Jr = J + row * p.size;
+      double sum = 0.0;
+      for (int c = 0; c < p.size; ++c) sum += Jr[c] * u[c];
+      out[row] += sum;
+    }
+  }
+}
+
+// The linear model of one residual block (see step_solver.h). Its parameter
+// blocks are the user's, plus the block's scale with explicit scales.
+class LinearModelCost final : public ceres::CostFunction {
+ public:
+  LinearModelCost(const StepSolver* solver, int block, bool with_scale)
+      : solver_(solver), block_(block), with_scale_(with_scale) {
+    const ResidualBlock& b = solver->data().residual_blocks()[block];
+    set_num_residuals(b.num_residuals);
+    *mutable_parameter_block_sizes() =
+        b.cost_function->parameter_block_sizes();
+    if (with_scale) mutable_parameter_block_sizes()->push_back(1);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const ProblemData& data = solver_->data();
+    const ResidualBlock& b = data.residual_blocks()[block_];
+    const BlockModel& m = solver_->model(block_);
+    const double* r = data.residuals(block_);
+    const double r2 = data.squared_norm(block_);
+    const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
+    const int p = b.num_residuals;
+
+    JacobianTimesDelta(data, block_, solver_->ambient_delta(), residuals);
+    double dot = 0.0;
+    for (int k = 0; k < p; ++k) dot += r[k] * residuals[k];
+    double scale_term = 0.0;
+    if (with_scale_) {
+      const double ds =
+          parameters[b.parameter_blocks.size()][0] -
+          solver_->scale_origin(b.robust_index);
+      scale_term = m.scale_coefficient * ds;
+    }
+    for (int k = 0; k < p; ++k) {
+      residuals[k] = (m.epsilon + scale_term) * r[k] +
+                     m.alpha * (residuals[k] - beta_over_r2 * r[k] * dot);
+    }
+    if (jacobians == nullptr) return true;
+    for (size_t j = 0; j < b.parameter_blocks.size(); ++j) {
+      if (jacobians[j] == nullptr) continue;
+      const double* J = b.jacobian_pointers[j];
+      const int n = data.parameters()[b.parameter_blocks[j]].size;
+      double* out = jacobians[j];
+      if (J == nullptr) {  // constant in the user's problem
+        std::fill(out, out + p * n, 0.0);
+        continue;
+      }
+      for (int c = 0; c < n; ++c) {
+        double rj = 0.0;
+        for (int k = 0; k < p; ++k) rj += r[k] * J[k * n + c];
+        for (int k = 0; k < p; ++k) {
+          out[k * n + c] = m.alpha * (J[k * n + c] - beta_over_r2 * r[k] * rj);
+        }
+      }
+    }
+    if (with_scale_) {
+      double* out = jacobians[b.parameter_blocks.size()];
+      if (out != nullptr) {
+        for (int k = 0; k < p; ++k) out[k] = m.scale_coefficient * r[k];
+      }
+    }
+    return true;
+  }
+
+ private:
+  const StepSolver* solver_;
+  int block_;
+  bool with_scale_;
+};
+
+// ½(√q (s − s⁰) + g)²: the quadratic model of μ_h h in one scale.
+class ScalePriorCost final : public ceres::SizedCostFunction<1, 1> {
+ public:
+  ScalePriorCost(const std::vector<double>* sqrt_q,
+                 const std::vector<double>* g,
+                 const std::vector<double>* origin, int robust)
+      : sqrt_q_(sqrt_q), g_(g), origin_(origin), robust_(robust) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double q = (*sqrt_q_)[robust_];
+    residuals[0] = q * (parameters[0][0] - (*origin_)[robust_]) +
+                   (*g_)[robust_];
+    if (jacobians != nullptr && jacobians[0] != nullptr) jacobians[0][0] = q;
+    return true;
+  }
+
+ private:
+  const std::vector<double>* sqrt_q_;
+  const std::vector<double>* g_;
+  const std::vector<double>* origin_;
+  int robust_;
+};
+
+}  // namespace
+
+StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
+                       const ceres::Solver::Options& solver_options,
+                       bool explicit_scales)
+    : data_(data),
+      explicit_scales_(explicit_scales),
+      options_(solver_options) {
+  const int num_blocks = static_cast<int>(data->residual_blocks().size());
+  const int num_robust = data->num_robust();
+  models_.assign(num_blocks, BlockModel());
+  prior_sqrt_q_.assign(num_robust, 1.0);
+  prior_g_.assign(num_robust, 0.0);
+  scale_values_.assign(num_robust, 0.0);
+  scale_origin_.assign(num_robust, 0.0);
+  tangent_delta_.assign(data->tangent_size(), 0.0);
+  ambient_delta_.assign(data->ambient_size(), 0.0);
+  scale_delta_.assign(num_robust, 0.0);
+  j_delta_.assign(data->num_residuals(), 0.0);
+
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.evaluation_callback = this;
+  shadow_ = std::make_unique<ceres::Problem>(problem_options);
+
+  for (int i = 0; i < num_blocks; ++i) {
+    const ResidualBlock& b = data->residual_blocks()[i];
+    const bool with_scale = explicit_scales && b.robust_index >= 0;
+    std::vector<double*> blocks = b.parameter_values;
+    if (with_scale) blocks.push_back(&scale_values_[b.robust_index]);
+    shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
+                              nullptr, blocks);
+    if (with_scale) {
+      shadow_->AddResidualBlock(
+          new ScalePriorCost(&prior_sqrt_q_, &prior_g_, &scale_origin_,
+                             b.robust_index),
+          nullptr, &scale_values_[b.robust_index]);
+    }
+  }
+  for (const ParameterBlock& p : data->parameters()) {
+    if (!shadow_->HasParameterBlock(p.values)) continue;
+    if (p.manifold != nullptr) {
+      shadow_->SetManifold(p.values, const_cast<ceres::Manifold*>(p.manifold));
+    }
+    if (p.constant) {
+      shadow_->SetParameterBlockConstant(p.values);
+      continue;
+    }
+    for (int k = 0; k < p.size; ++k) {
+      const double lo = problem.GetParameterLowerBound(p.values, k);
+      const double hi = problem.GetParameterUpperBound(p.values, k);
+      if (lo > -std::numeric_limits<double>::max()) {
+        shadow_->SetParameterLowerBound(p.values, k, lo);
+      }
+      if (hi < std::numeric_limits<double>::max()) {
+        shadow_->SetParameterUpperBound(p.values, k, hi);
+      }
+    }
+  }
+
+  // One LM iteration with damping exactly λI; the outer method owns every
+  // decision, so all of Ceres' own stopping rules are switched off.
+  options_.minimizer_type = ceres::TRUST_REGION;
+  options_.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  options_.max_num_iterations = 1;
+  options_.max_solver_time_in_seconds = 1e9;
+  options_.jacobi_scaling = false;
+  options_.min_lm_diagonal = 1.0;
+  options_.max_lm_diagonal = 1.0;
+  options_.max_trust_region_radius = 1e32;
+  options_.min_trust_region_radius = 1e-32;
+  options_.min_relative_decrease = 1e-12;
+  options_.function_tolerance = 0.0;
+  options_.gradient_tolerance = 0.0;
+  options_.parameter_tolerance = 0.0;
+  options_.use_nonmonotonic_steps = false;
+  options_.use_inner_iterations = false;
+  options_.minimizer_progress_to_stdout = false;
+  options_.logging_type = ceres::SILENT;
+  options_.update_state_every_iteration = false;
+  options_.callbacks.clear();
+  if (explicit_scales && options_.linear_solver_ordering != nullptr) {
+    // The user's ordering does not know the scales; let Ceres choose.
+    options_.linear_solver_ordering.reset();
+  }
+}
+
+StepSolver::~StepSolver() = default;
+
+void StepSolver::PrepareForEvaluation(bool /*evaluate_jacobians*/,
+                                      bool /*new_evaluation_point*/) {
+  ComputeAmbientDelta();
+}
+
+void StepSolver::ComputeAmbientDelta() {
+  if (state_ == nullptr) return;
+  data_->TangentDelta(*state_, tangent_delta_.data());
+  for (const ParameterBlock& p : data_->parameters()) {
+    if (p.constant) continue;
+    const double* d = tangent_delta_.data() + p.tangent_offset;
+    double* u = ambient_delta_.data() + p.state_offset;
+    if (p.manifold == nullptr) {
+      std::copy(d, d + p.size, u);
+      continue;
+    }
+    const double* P = data_->plus_jacobian(
+        static_cast<int>(&p - data_->parameters().data()));
+    for (int row = 0; row < p.size; ++row) {
+      double sum = 0.0;
+      for (int c = 0; c < p.tangent_size; ++c) {
+        sum += P[row * p.tangent_size + c] * d[c];
+      }
+      u[row] = sum;
+    }
+  }
+}
+
+StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
+                               double max_relative_block_step,
+                               std::string* message) {
+  state_ = &state;
+  if (explicit_scales_) scale_values_ = scale_origin_;
+  options_.initial_trust_region_radius = 1.0 / lambda;
+  ceres::Solve(options_, shadow_.get(), &ceres_summary_);
+
+  bool stepped = false;
+  if (ceres_summary_.termination_type != ceres::FAILURE) {
+    if (ceres_summary_.iterations.size() >= 2) {
+      stepped = ceres_summary_.iterations[1].step_is_successful;
+    } else {
+      stepped = true;  // zero gradient: the model's minimum is δ = 0
+    }
+  }
+  if (!stepped) {
+    data_->RestoreState(state);
+    if (message != nullptr) {
+      *message = ceres_summary_.termination_type == ceres::FAILURE
+                     ? ceres_summary_.message
+                     : "the linear solver could not compute a step";
+    }
+    state_ = nullptr;
+    return StepStatus::kLinearSolverFailure;
+  }
+
+  ComputeAmbientDelta();
+  bool valid = true;
+  for (const ParameterBlock& p : data_->parameters()) {
+    if (p.constant) continue;
+    double step2 = 0.0, x2 = 0.0;
+    const double* d = tangent_delta_.data() + p.tangent_offset;
+    for (int k = 0; k < p.tangent_size; ++k) step2 += d[k] * d[k];
+    const double* x0 = state.data() + p.state_offset;
+    for (int k = 0; k < p.size; ++k) x2 += x0[k] * x0[k];
+    if (!std::isfinite(step2) ||
+        (max_relative_block_step > 0.0 &&
+         std::sqrt(step2) >
+             max_relative_block_step * std::max(1.0, std::sqrt(x2)))) {
+      valid = false;
+      break;
+    }
+  }
+  if (explicit_scales_) {
+    for (size_t k = 0; k < scale_values_.size(); ++k) {
+      scale_delta_[k] = scale_values_[k] - scale_origin_[k];
+      if (!std::isfinite(scale_delta_[k])) valid = false;
+    }
+  }
+  if (!valid) {
+    data_->RestoreState(state);
+    if (message != nullptr) {
+      *message = "the step is not finite or exceeds max_relative_block_step";
+    }
+    state_ = nullptr;
+    return StepStatus::kInvalidStep;
+  }
+  const int num_blocks = static_cast<int>(data_->residual_blocks().size());
+#pragma omp parallel for num_threads(data_->num_threads()) schedule(static)
+  for (int i = 0; i < num_blocks; ++i) {
+    JacobianTimesDelta(*data_, i, ambient_delta_.data(),
+                       j_delta_.data() +
+                           data_->residual_blocks()[i].residual_offset);
+  }
+  state_ = nullptr;
+  return StepStatus::kSuccess;
+}
+
+}  // namespace internal
+}  // namespace ceres_asker
