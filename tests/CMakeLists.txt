@@ -1,1 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Where the shared data (BAL files, Middlebury pairs) would be; tests that
+# need it skip when it is absent.
+set(CERES_ASKER_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder with bal/ and middlebury/ (optional)")
+
+# ceres_asker_add_test(NAME source.cc... [LIBS lib...])
+function(ceres_asker_add_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ceres_asker::ceres_asker GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    CERES_ASKER_SHARED_DATA_DIR="${CERES_ASKER_SHARED_DATA_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+ceres_asker_add_test(filter_test filter_test.cc)
+ceres_asker_add_test(options_test options_test.cc)
+ceres_asker_add_test(smooth_truncated_loss_test smooth_truncated_loss_test.cc)
+ceres_asker_add_test(cooperative_step_test cooperative_step_test.cc)
+ceres_asker_add_test(restoration_test restoration_test.cc)
+ceres_asker_add_test(robust_story_test robust_story_test.cc)
+ceres_asker_add_test(invariants_test invariants_test.cc)
+ceres_asker_add_test(baselines_test baselines_test.cc)
+
+# Bundle adjustment pieces (examples/bal).
+include(${CMAKE_CURRENT_SOURCE_DIR}/bal_tests.cmake OPTIONAL)
+# Packaging: an install + find_package consumer project (cmake/).
+include(${PROJECT_SOURCE_DIR}/cmake/ConsumerTest.cmake OPTIONAL)
