@@ -9,8 +9,12 @@ set(CERES_ASKER_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
 # ceres_asker_add_test(NAME source.cc... [LIBS lib...])
 function(ceres_asker_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  list(GET ARG_UNPARSED_ARGUMENTS 0 _first)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_first})
+    message(FATAL_ERROR "ceres_asker_add_test(${name}): ${_first} does not exist")
+  endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE ceres_asker::ceres_asker GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE ceres_asker::ceres_asker GTest::gmock GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     CERES_ASKER_SHARED_DATA_DIR="${CERES_ASKER_SHARED_DATA_DIR}")
