@@ -229,7 +229,7 @@ class AskerMinimizer final : public Minimizer {
                              "). The best iterate is in the problem.");
           return;
         }
-        lambda *= options_.lambda_increase;
+        lambda = std::min(lambda * options_.lambda_increase, 1e30);
       }
       record.lambda = lambda;
       record.lambda_h = lambda_h;

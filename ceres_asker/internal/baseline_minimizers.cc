@@ -155,6 +155,7 @@ class IrlsFamilyMinimizer final : public Minimizer {
         trial = LevelCost(data_.trial_squared_norms(), accept_level());
         accepted = trial < current;
       }
+      const double decrease = current - trial;
       if (accepted) {
         record.step_kind = StepKind::kIrls;
         record.step_is_accepted = true;
@@ -173,8 +174,39 @@ class IrlsFamilyMinimizer final : public Minimizer {
       record.cost = current_cost_;
       record.f = current;
       if (!EndIteration(&record)) return;
+      // Stop only on the original kernel: a smoothed level's convergence
+      // just means it is time for the next level.
+      const bool final_level = level == 0 || method == Method::kIrls;
+      if (final_level && accepted &&
+          decrease <= options_.function_tolerance * std::abs(current)) {
+        std::ostringstream m;
+        m << "Function tolerance reached. |cost_change|/cost: "
+          << decrease / std::abs(current)
+          << " <= " << options_.function_tolerance << ".";
+        SetTermination(ceres::CONVERGENCE, m.str());
+        return;
+      }
+      if (!accepted && lambda > kMaxLambda) {
+        if (final_level) {
+          std::ostringstream m;
+          m << "No step decreases the cost any more: lambda = " << lambda
+            << " > " << kMaxLambda << ".";
+          SetTermination(ceres::CONVERGENCE, m.str());
+          return;
+        }
+        // The level is converged: go to the next one.
+        if (method == Method::kGnc) {
+          iterations_at_level = per_level;
+        } else {
+          --level;
+          lambda = options_.irls_initial_lambda;
+        }
+      }
     }
   }
+
+  // Past this damping a step is a rounding error: the method has converged.
+  static constexpr double kMaxLambda = 1e16;
 
   std::vector<double> weights_;
   std::vector<double> true_weights_;
