@@ -1,0 +1,135 @@
+#include "examples/ba_runner.h"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "ceres/ceres.h"
+
+namespace ceres_asker {
+namespace bal {
+namespace {
+
+// Inliers at the convexity limit of the smooth truncated kernel, τ/√3:
+// the paper's Table 1 counts these (asker-method.md §1).
+constexpr double kConvexFraction = 0.577;
+
+}  // namespace
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& name,
+                                              double tau, std::string* error) {
+  if (name == "smooth_truncated") return std::make_unique<SmoothTruncatedLoss>(tau);
+  if (name == "huber") return std::make_unique<ceres::HuberLoss>(tau);
+  if (name == "cauchy") return std::make_unique<ceres::CauchyLoss>(tau);
+  if (name == "soft_l1") return std::make_unique<ceres::SoftLOneLoss>(tau);
+  if (name == "arctan") return std::make_unique<ceres::ArctanLoss>(tau);
+  if (name == "tukey") return std::make_unique<ceres::TukeyLoss>(tau);
+  if (name == "none") return nullptr;
+  if (error != nullptr) {
+    *error = "unknown loss '" + name +
+             "' (expected smooth_truncated, huber, cauchy, soft_l1, arctan, "
+             "tukey or none)";
+  }
+  return nullptr;
+}
+
+bool ValidateRunOptions(const BaRunOptions& options, std::string* error) {
+  Method method;
+  if (options.method != "asker_reference" &&
+      !StringToMethod(options.method, &method)) {
+    *error = "unknown method '" + options.method +
+             "' (expected asker, asker_reference, irls, gnc, moo or ceres)";
+    return false;
+  }
+  if (!(options.tau > 0.0)) {
+    *error = "tau must be > 0, got " + std::to_string(options.tau);
+    return false;
+  }
+  if (options.loss != "none" && MakeLoss(options.loss, options.tau, error) == nullptr) {
+    return false;
+  }
+  return true;
+}
+
+bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
+                         BaRunResult* result, std::string* error) {
+  if (!ValidateRunOptions(run, error)) return false;
+  std::unique_ptr<ceres::LossFunction> loss = MakeLoss(run.loss, run.tau, error);
+
+  Options options = run.method == "asker_reference" ? Options::Reference() : Options();
+  if (run.method != "asker_reference") StringToMethod(run.method, &options.method);
+  options.max_num_iterations = run.num_iterations;
+  options.gnc_levels = run.gnc_levels;
+  options.minimizer_progress_to_stdout = run.progress;
+  options.function_tolerance = run.function_tolerance;
+  options.solver_options.linear_solver_type = run.linear_solver;
+  options.solver_options.num_threads = run.num_threads;
+  options.solver_options.function_tolerance = run.function_tolerance;
+  options.solver_options.gradient_tolerance = 0.0;
+  options.solver_options.parameter_tolerance = 0.0;
+
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  BuildProblem(run.camera_model, bal, loss.get(), &problem);
+  if (run.fix_intrinsics && run.camera_model == CameraModel::kBal) {
+    for (int i = 0; i < bal->num_cameras(); ++i) {
+      problem.SetManifold(bal->mutable_camera(i),
+                          new ceres::SubsetManifold(9, {6, 7, 8}));
+    }
+  }
+  // Points first: Schur solvers eliminate them and factor the cameras.
+  if (run.linear_solver == ceres::SPARSE_SCHUR ||
+      run.linear_solver == ceres::DENSE_SCHUR ||
+      run.linear_solver == ceres::ITERATIVE_SCHUR) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (int j = 0; j < bal->num_points(); ++j) {
+      ordering->AddElementToGroup(bal->mutable_point(j), 0);
+    }
+    for (int i = 0; i < bal->num_cameras(); ++i) {
+      ordering->AddElementToGroup(bal->mutable_camera(i), 1);
+    }
+    options.solver_options.linear_solver_ordering = ordering;
+  }
+
+  std::vector<double> norms;
+  ComputeResidualNorms(run.camera_model, *bal, &norms);
+  result->initial_inliers_convex = InlierFraction(norms, kConvexFraction * run.tau);
+  result->initial_inliers = InlierFraction(norms, run.tau);
+
+  const auto start = std::chrono::steady_clock::now();
+  Solve(options, &problem, &result->summary);
+  result->seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (result->summary.termination_type == ceres::FAILURE &&
+      result->summary.initial_cost < 0.0) {
+    *error = result->summary.message;
+    return false;
+  }
+  result->initial_cost = result->summary.initial_cost;
+  result->final_cost = result->summary.final_cost;
+  ComputeResidualNorms(run.camera_model, *bal, &norms);
+  result->final_inliers_convex = InlierFraction(norms, kConvexFraction * run.tau);
+  result->final_inliers = InlierFraction(norms, run.tau);
+  return true;
+}
+
+bool WriteTraceCsv(const std::string& path, const Summary& summary,
+                   std::string* error) {
+  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "w"),
+                                             &std::fclose);
+  if (file == nullptr) {
+    *error = "cannot open '" + path + "' for writing";
+    return false;
+  }
+  std::fprintf(file.get(), "iteration,seconds,cost,best_cost,f,h,step,lambda\n");
+  for (const IterationRecord& r : summary.iterations) {
+    std::fprintf(file.get(), "%d,%.6f,%.10g,%.10g,%.10g,%.10g,%s,%.3g\n",
+                 r.iteration, r.cumulative_time_in_seconds, r.cost, r.best_cost,
+                 r.f, r.h, StepKindToString(r.step_kind), r.lambda);
+  }
+  return true;
+}
+
+}  // namespace bal
+}  // namespace ceres_asker

@@ -1,0 +1,173 @@
+// Robust bundle adjustment of a BAL problem with ASKER or one of the
+// methods the paper compares it with, in the spirit of Ceres'
+// examples/bundle_adjuster.cc.
+//
+//   bundle_adjuster --input=problem-21-11315-pre.txt.bz2 --method=asker
+//   bundle_adjuster --synthetic --methods=asker,irls,ceres
+//
+// Prints each run's FullReport() and one summary line: initial and final Ψ,
+// the inlier fractions at 0.577·τ (the paper's Table 1) and at τ,
+// iterations and seconds.
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ceres/types.h"
+#include "examples/ba_runner.h"
+#include "examples/bal/synthetic_scene.h"
+#include "gflags/gflags.h"
+#include "glog/logging.h"
+
+DEFINE_string(input, "", "BAL file, plain text or .bz2.");
+DEFINE_bool(synthetic, false, "Generate a scene instead of reading --input.");
+DEFINE_int32(synthetic_cameras, 20, "Synthetic scene: cameras.");
+DEFINE_int32(synthetic_points, 2000, "Synthetic scene: points.");
+DEFINE_double(synthetic_outliers, 0.3, "Synthetic scene: outlier fraction.");
+DEFINE_double(synthetic_noise, 0.3, "Synthetic scene: pixel noise (std).");
+DEFINE_int32(seed, 42, "Synthetic scene: random seed.");
+DEFINE_string(method, "asker",
+              "asker, asker_reference, irls, gnc, moo or ceres.");
+DEFINE_string(methods, "",
+              "Comma-separated methods to run one after another from the same "
+              "start (overrides --method), e.g. asker,irls,ceres.");
+DEFINE_int32(gnc_levels, 5, "Levels of GNC and LM-MOO.");
+DEFINE_int32(num_iterations, 100, "Outer iterations.");
+DEFINE_string(loss, "smooth_truncated",
+              "smooth_truncated, huber, cauchy, soft_l1, arctan, tukey, none.");
+DEFINE_double(tau, 1.0, "Inlier threshold of the loss, in pixels.");
+DEFINE_string(camera_model, "ssba",
+              "bal (Ceres/BAL model, all 9 camera parameters) or ssba (the "
+              "reference's pixel-radius distortion, f, k1, k2 fixed).");
+DEFINE_bool(fix_intrinsics, false, "bal model: hold f, k1, k2 constant.");
+DEFINE_string(linear_solver, "sparse_schur",
+              "Ceres linear solver: sparse_schur, dense_schur, iterative_schur, "
+              "sparse_normal_cholesky, dense_qr, ...");
+DEFINE_int32(num_threads, 1, "Threads for evaluation and linear algebra.");
+DEFINE_string(csv, "", "Per-iteration trace (with --methods: FILE.<method>.csv).");
+DEFINE_string(initial_ply, "", "Write the initial reconstruction as PLY.");
+DEFINE_string(final_ply, "", "Write the final reconstruction as PLY.");
+DEFINE_bool(progress, false, "Print one line per iteration.");
+
+namespace {
+
+using ceres_asker::bal::BalProblem;
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "bundle_adjuster: %s\n", message.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("Robust bundle adjustment with ASKER and its baselines.");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  google::InitGoogleLogging(argv[0]);
+
+  ceres_asker::bal::BaRunOptions run;
+  run.gnc_levels = FLAGS_gnc_levels;
+  run.num_iterations = FLAGS_num_iterations;
+  run.loss = FLAGS_loss;
+  run.tau = FLAGS_tau;
+  run.fix_intrinsics = FLAGS_fix_intrinsics;
+  run.num_threads = FLAGS_num_threads;
+  run.progress = FLAGS_progress;
+  if (!ceres_asker::bal::StringToCameraModel(FLAGS_camera_model, &run.camera_model)) {
+    return Fail("unknown --camera_model '" + FLAGS_camera_model + "' (bal or ssba)");
+  }
+  std::string upper = FLAGS_linear_solver;
+  for (char& c : upper) c = static_cast<char>(std::toupper(c));
+  if (!ceres::StringToLinearSolverType(upper, &run.linear_solver)) {
+    return Fail("unknown --linear_solver '" + FLAGS_linear_solver + "'");
+  }
+  if (FLAGS_num_iterations < 0) return Fail("--num_iterations must be >= 0");
+  if (FLAGS_num_threads < 1) return Fail("--num_threads must be >= 1");
+
+  const std::vector<std::string> methods =
+      FLAGS_methods.empty() ? std::vector<std::string>{FLAGS_method} : Split(FLAGS_methods);
+  for (const std::string& m : methods) {
+    run.method = m;
+    std::string error;
+    if (!ceres_asker::bal::ValidateRunOptions(run, &error)) return Fail(error);
+  }
+
+  BalProblem initial;
+  std::string name;
+  if (FLAGS_synthetic) {
+    ceres_asker::bal::SyntheticSceneOptions scene;
+    scene.num_cameras = FLAGS_synthetic_cameras;
+    scene.num_points = FLAGS_synthetic_points;
+    scene.outlier_fraction = FLAGS_synthetic_outliers;
+    scene.pixel_noise = FLAGS_synthetic_noise;
+    scene.seed = static_cast<unsigned>(FLAGS_seed);
+    initial = ceres_asker::bal::MakeSyntheticScene(scene, nullptr);
+    name = "synthetic";
+  } else if (!FLAGS_input.empty()) {
+    std::string error;
+    if (!BalProblem::Load(FLAGS_input, &initial, &error)) return Fail(error);
+    name = FLAGS_input;
+  } else {
+    return Fail("give --input=FILE or --synthetic");
+  }
+  std::printf("%s: %d cameras, %d points, %d observations; camera model %s, "
+              "loss %s, tau %g px, %d threads\n",
+              name.c_str(), initial.num_cameras(), initial.num_points(),
+              initial.num_observations(), FLAGS_camera_model.c_str(),
+              FLAGS_loss.c_str(), FLAGS_tau, FLAGS_num_threads);
+  if (!FLAGS_initial_ply.empty()) {
+    std::string error;
+    if (!initial.WritePly(FLAGS_initial_ply, &error)) return Fail(error);
+  }
+
+  std::vector<std::string> lines;
+  for (const std::string& m : methods) {
+    run.method = m;
+    BalProblem bal = initial;
+    ceres_asker::bal::BaRunResult result;
+    std::string error;
+    if (!ceres_asker::bal::RunBundleAdjustment(run, &bal, &result, &error)) {
+      return Fail(error);
+    }
+    std::printf("%s", result.summary.FullReport().c_str());
+    const int iterations = result.summary.iterations.empty()
+                               ? 0
+                               : static_cast<int>(result.summary.iterations.size()) - 1;
+    char line[512];
+    std::snprintf(line, sizeof(line),
+                  "%-16s initial cost %12.3f  final cost %12.3f  inliers "
+                  "(<=0.577 tau) %6.2f%% -> %6.2f%%  (<=tau) %6.2f%% -> %6.2f%%  "
+                  "%3d iterations  %7.2f s",
+                  m.c_str(), result.initial_cost, result.final_cost,
+                  100 * result.initial_inliers_convex, 100 * result.final_inliers_convex,
+                  100 * result.initial_inliers, 100 * result.final_inliers,
+                  iterations, result.seconds);
+    std::printf("%s\n", line);
+    lines.push_back(line);
+    if (!FLAGS_csv.empty()) {
+      const std::string path =
+          methods.size() == 1 ? FLAGS_csv : FLAGS_csv + "." + m + ".csv";
+      if (!ceres_asker::bal::WriteTraceCsv(path, result.summary, &error)) return Fail(error);
+    }
+    if (!FLAGS_final_ply.empty()) {
+      const std::string path =
+          methods.size() == 1 ? FLAGS_final_ply : FLAGS_final_ply + "." + m + ".ply";
+      if (!bal.WritePly(path, &error)) return Fail(error);
+    }
+  }
+  if (lines.size() > 1) {
+    std::printf("\nSide by side (%s, %d threads):\n", name.c_str(), FLAGS_num_threads);
+    for (const std::string& l : lines) std::printf("%s\n", l.c_str());
+  }
+  return 0;
+}
