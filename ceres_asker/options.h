@@ -117,6 +117,14 @@ struct Options {
   // on the BAL instances measured there.
   bool half_h_in_step = false;
 
+  // The last final_irls_iterations of max_num_iterations run with every s_i
+  // set to 0 (and a fresh filter): the problem is then the original one and
+  // the cooperative step is damped IRLS on Ψ (supplement §12: "when all s_i
+  // are set to 0, our algorithm reverts to IRLS"). With ½h the scales never
+  // reach 0 by themselves (asker-method.md §4), and these few iterations
+  // take the iterate to a minimum of Ψ itself. 0 disables.
+  int final_irls_iterations = 0;
+
   // Restoration step, eq. 14–15: γ on an even grid of this many points over
   // [−restoration_max_gamma, restoration_max_gamma].
   int restoration_grid_size = 21;
@@ -131,6 +139,18 @@ struct Options {
   // systems produce such steps and the filter alone would accept them.
   // 0 disables the guard.
   double max_relative_block_step = 1e2;
+
+  // The damping actually applied to tangent coordinate k is
+  // max(λ, relative_damping_floor · (JᵀJ)_kk). With the default it equals
+  // λ (the paper's λI) except along coordinates whose curvature exceeds
+  // λ / 1e-8, where it is 1e-8 of the curvature: there λI is below what
+  // double precision resolves, Cholesky-based solvers (Ceres' Schur
+  // complement above all) report "not positive definite", and the exact-λI
+  // step in those directions is round-off (in bundle adjustment: the depth
+  // of a point left with one weighted observation). Measured on
+  // Trafalgar-21 (asker-method.md §10 setting): 1e-10 still fails in 98 of
+  // 100 iterations, 1e-8 in none. 0 gives exactly λI.
+  double relative_damping_floor = 1e-8;
 
   // How many times one iteration may raise λ after failed linear solves
   // before the run stops with FAILURE.

@@ -33,6 +33,12 @@ struct BaRunOptions {
   bool progress = false;
   // ASKER: stop early when feasible and stationary (0 = run every iteration).
   double function_tolerance = 0.0;
+  // Override Options' defaults when >= 0 (for experiments).
+  int final_irls_iterations = -1;
+  int half_h = -1;
+  double initial_lambda = -1.0;
+  // See ceres_asker::Options::relative_damping_floor.
+  double relative_damping_floor = 1e-8;
 };
 
 struct BaRunResult {

@@ -48,6 +48,11 @@ DEFINE_string(csv, "", "Per-iteration trace (with --methods: FILE.<method>.csv).
 DEFINE_string(initial_ply, "", "Write the initial reconstruction as PLY.");
 DEFINE_string(final_ply, "", "Write the final reconstruction as PLY.");
 DEFINE_bool(progress, false, "Print one line per iteration.");
+DEFINE_int32(final_irls_iterations, -1, "ASKER: last iterations at s = 0 (-1: default).");
+DEFINE_int32(half_h, -1, "ASKER: 1 = ½h in the step, 0 = h (-1: default).");
+DEFINE_double(initial_lambda, -1, "ASKER: initial damping (-1: default).");
+DEFINE_double(relative_damping_floor, 1e-8,
+              "Damping of coordinate k is max(lambda, this * (J'J)_kk).");
 
 namespace {
 
@@ -83,6 +88,10 @@ int main(int argc, char** argv) {
   run.fix_intrinsics = FLAGS_fix_intrinsics;
   run.num_threads = FLAGS_num_threads;
   run.progress = FLAGS_progress;
+  run.relative_damping_floor = FLAGS_relative_damping_floor;
+  run.final_irls_iterations = FLAGS_final_irls_iterations;
+  run.half_h = FLAGS_half_h;
+  run.initial_lambda = FLAGS_initial_lambda;
   if (!ceres_asker::bal::StringToCameraModel(FLAGS_camera_model, &run.camera_model)) {
     return Fail("unknown --camera_model '" + FLAGS_camera_model + "' (bal or ssba)");
   }

@@ -207,6 +207,14 @@ class AskerMinimizer final : public Minimizer {
         SetTermination(ceres::CONVERGENCE, m.str());
         return;
       }
+      if (t == max_iterations - options_.final_irls_iterations + 1 && h > 0.0) {
+        // Project onto the feasible set s = 0 and finish with IRLS.
+        std::fill(scales_.begin(), scales_.end(), 0.0);
+        filter_ = Filter(options_.filter_margin);
+        Objective(data_.squared_norms(), scales_, &f, &h);
+        lambda = options_.initial_lambda;
+        lambda_h = options_.initial_lambda_h;
+      }
       IterationRecord record;
       record.iteration = t;
       filter_.AddTemporary(f, h);

@@ -25,7 +25,8 @@ Minimizer::Minimizer(const Options& options, ceres::Problem* problem,
       data_(*problem, options.solver_options.num_threads),
       step_solver_(&data_, *problem, options.solver_options,
                    options.scale_handling == ScaleHandling::kExplicitBlocks &&
-                       options.method == Method::kAsker),
+                       options.method == Method::kAsker,
+                   options.relative_damping_floor),
       start_(std::chrono::steady_clock::now()) {
   summary_->num_residual_blocks =
       static_cast<int>(data_.residual_blocks().size());

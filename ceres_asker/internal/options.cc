@@ -92,6 +92,8 @@ bool Options::IsValid(std::string* error) const {
   v.Check(Finite(lambda_h_decrease) && lambda_h_decrease > 0.0 &&
               lambda_h_decrease <= 1.0,
           "lambda_h_decrease", lambda_h_decrease, "in (0, 1]");
+  v.Check(final_irls_iterations >= 0, "final_irls_iterations",
+          final_irls_iterations, ">= 0");
   v.Check(restoration_grid_size >= 2, "restoration_grid_size",
           restoration_grid_size, ">= 2");
   v.Check(Finite(restoration_max_gamma) && restoration_max_gamma > 0.0 &&
@@ -103,6 +105,9 @@ bool Options::IsValid(std::string* error) const {
           "function_tolerance", function_tolerance, "finite and >= 0");
   v.Check(max_relative_block_step >= 0.0, "max_relative_block_step",
           max_relative_block_step, ">= 0 (0 disables the guard)");
+  v.Check(Finite(relative_damping_floor) && relative_damping_floor >= 0.0 &&
+              relative_damping_floor < 1.0,
+          "relative_damping_floor", relative_damping_floor, "in [0, 1)");
   v.Check(max_linear_solver_failures >= 0, "max_linear_solver_failures",
           max_linear_solver_failures, ">= 0");
   v.Check(Finite(irls_initial_lambda) && irls_initial_lambda > 0.0,

@@ -131,9 +131,10 @@ class ScalePriorCost final : public ceres::SizedCostFunction<1, 1> {
 
 StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
                        const ceres::Solver::Options& solver_options,
-                       bool explicit_scales)
+                       bool explicit_scales, double relative_damping_floor)
     : data_(data),
       explicit_scales_(explicit_scales),
+      relative_damping_floor_(relative_damping_floor),
       options_(solver_options) {
   const int num_blocks = static_cast<int>(data->residual_blocks().size());
   const int num_robust = data->num_robust();
@@ -196,8 +197,6 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   options_.max_num_iterations = 1;
   options_.max_solver_time_in_seconds = 1e9;
   options_.jacobi_scaling = false;
-  options_.min_lm_diagonal = 1.0;
-  options_.max_lm_diagonal = 1.0;
   options_.max_trust_region_radius = 1e32;
   options_.min_trust_region_radius = 1e-32;
   options_.min_relative_decrease = 1e-12;
@@ -251,7 +250,15 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
                                std::string* message) {
   state_ = &state;
   if (explicit_scales_) scale_values_ = scale_origin_;
-  options_.initial_trust_region_radius = 1.0 / lambda;
+  if (relative_damping_floor_ > 0.0) {
+    options_.initial_trust_region_radius = 1.0 / relative_damping_floor_;
+    options_.min_lm_diagonal = lambda / relative_damping_floor_;
+    options_.max_lm_diagonal = std::numeric_limits<double>::max();
+  } else {
+    options_.initial_trust_region_radius = 1.0 / lambda;
+    options_.min_lm_diagonal = 1.0;
+    options_.max_lm_diagonal = 1.0;
+  }
   ceres::Solve(options_, shadow_.get(), &ceres_summary_);
 
   bool stepped = false;
@@ -263,6 +270,13 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
     }
   }
   if (!stepped) {
+    if (VLOG_IS_ON(1) && ceres_summary_.iterations.size() >= 2) {
+      const ceres::IterationSummary& it = ceres_summary_.iterations[1];
+      VLOG(1) << "No step at lambda " << lambda << ": valid " << it.step_is_valid
+              << " relative_decrease " << it.relative_decrease << " cost_change "
+              << it.cost_change << " cost " << ceres_summary_.iterations[0].cost
+              << " step_norm " << it.step_norm << " | " << ceres_summary_.message;
+    }
     data_->RestoreState(state);
     if (message != nullptr) {
       *message = ceres_summary_.termination_type == ceres::FAILURE

@@ -20,8 +20,11 @@
 // parameter arrays, built once: each residual block is a LinearModelCost
 // wrapping its block's linearisation. Its value at a trial point is the
 // model's, so Ceres' trust-region test always accepts the step it computed;
-// the method decides for itself. Damping is exactly λI: LM with
-// min_lm_diagonal = max_lm_diagonal = 1, radius 1/λ, no Jacobi scaling.
+// the method decides for itself. Damping is λI with a relative floor:
+// Ceres' LM adds clamp(diag(JᵀJ), min_lm_diagonal, ∞) / radius, so with
+// radius = 1/η and min_lm_diagonal = λ/η (no Jacobi scaling) coordinate k
+// gets max(λ, η (JᵀJ)_kk); with η = 0, min = max_lm_diagonal = 1 and
+// radius = 1/λ it is exactly λI.
 #ifndef CERES_ASKER_INTERNAL_STEP_SOLVER_H_
 #define CERES_ASKER_INTERNAL_STEP_SOLVER_H_
 
@@ -58,9 +61,10 @@ class StepSolver : public ceres::EvaluationCallback {
   // data and problem are not owned and must outlive the solver. problem is
   // only read (bounds). With explicit_scales each robust block gets a real
   // 1-d parameter block.
+  // relative_damping_floor: see Options::relative_damping_floor.
   StepSolver(ProblemData* data, const ceres::Problem& problem,
              const ceres::Solver::Options& solver_options,
-             bool explicit_scales);
+             bool explicit_scales, double relative_damping_floor);
   ~StepSolver() override;
 
   // Per residual block coefficients, set by the method before Compute().
@@ -106,6 +110,7 @@ class StepSolver : public ceres::EvaluationCallback {
 
   ProblemData* data_;
   bool explicit_scales_;
+  double relative_damping_floor_;
   ceres::Solver::Options options_;
   std::unique_ptr<ceres::Problem> shadow_;
   std::vector<BlockModel> models_;
