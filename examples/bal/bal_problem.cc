@@ -177,7 +177,7 @@ struct Token {
   int line = 0;
 };
 
-constexpr size_t kMaxTokenChars = 64;
+constexpr size_t kMaxTokenChars = 128;
 
 inline bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' ||

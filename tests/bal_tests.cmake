@@ -1,0 +1,9 @@
+# Tests of the bundle adjustment support library (examples/bal).
+find_package(BZip2 REQUIRED)
+
+ceres_asker_add_test(bal_problem_test bal_problem_test.cc
+  LIBS ceres_asker_bal BZip2::BZip2 GTest::gmock)
+ceres_asker_add_test(camera_models_test camera_models_test.cc
+  LIBS ceres_asker_bal GTest::gmock)
+ceres_asker_add_test(synthetic_scene_test synthetic_scene_test.cc
+  LIBS ceres_asker_bal GTest::gmock)
