@@ -135,5 +135,41 @@ bool WriteTraceCsv(const std::string& path, const Summary& summary,
   return true;
 }
 
+bool AppendSummaryCsv(const std::string& path, const std::string& instance,
+                      const std::string& method, int num_threads,
+                      const BaRunResult& result, std::string* error) {
+  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "a+"),
+                                             &std::fclose);
+  if (file == nullptr) {
+    *error = "cannot open '" + path + "' for appending";
+    return false;
+  }
+  std::fseek(file.get(), 0, SEEK_END);
+  if (std::ftell(file.get()) == 0) {
+    std::fprintf(file.get(),
+                 "instance,method,cost_0,cost_10,cost_25,cost_50,cost_100,"
+                 "best_cost,mean_cost,inliers_0577,inliers_1,seconds,"
+                 "seconds_per_iteration,threads\n");
+  }
+  const std::vector<IterationRecord>& it = result.summary.iterations;
+  auto at = [&](int k) {
+    if (it.empty()) return result.final_cost;
+    return it[std::min<size_t>(k, it.size() - 1)].best_cost;
+  };
+  double mean = 0.0;
+  const int n = it.empty() ? 0 : static_cast<int>(it.size()) - 1;
+  // Mean of best Ψ over iterations 1..100, holding the last value if the
+  // run stopped early: the area under the paper's Fig. 4 curves.
+  const int horizon = std::max(n, 100);
+  for (int k = 1; k <= horizon; ++k) mean += at(k);
+  mean /= horizon;
+  std::fprintf(file.get(), "%s,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.6f,%d\n",
+               instance.c_str(), method.c_str(), result.initial_cost, at(10),
+               at(25), at(50), at(100), result.final_cost, mean,
+               result.final_inliers_convex, result.final_inliers,
+               result.seconds, n > 0 ? result.seconds / n : 0.0, num_threads);
+  return true;
+}
+
 }  // namespace bal
 }  // namespace ceres_asker

@@ -70,6 +70,15 @@ bool RunBundleAdjustment(const BaRunOptions& options, BalProblem* bal,
 bool WriteTraceCsv(const std::string& path, const Summary& summary,
                    std::string* error);
 
+// Appends one row to a summary CSV (writing the header if the file is new
+// or empty): instance, method, cost_0, cost at 10/25/50/100 iterations (the
+// best Ψ so far, as the paper plots it; the last value if the run stopped
+// earlier), best and mean best-Ψ over the iterations, inlier fractions at
+// 0.577·τ and τ, seconds, seconds per iteration, threads.
+bool AppendSummaryCsv(const std::string& path, const std::string& instance,
+                      const std::string& method, int num_threads,
+                      const BaRunResult& result, std::string* error);
+
 }  // namespace bal
 }  // namespace ceres_asker
 

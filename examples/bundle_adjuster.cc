@@ -45,6 +45,8 @@ DEFINE_string(linear_solver, "sparse_schur",
               "sparse_normal_cholesky, dense_qr, ...");
 DEFINE_int32(num_threads, 1, "Threads for evaluation and linear algebra.");
 DEFINE_string(csv, "", "Per-iteration trace (with --methods: FILE.<method>.csv).");
+DEFINE_string(summary_csv, "", "Append one summary row per method to this CSV.");
+DEFINE_string(instance, "", "Instance name for --summary_csv (default: file name).");
 DEFINE_string(initial_ply, "", "Write the initial reconstruction as PLY.");
 DEFINE_string(final_ply, "", "Write the final reconstruction as PLY.");
 DEFINE_bool(progress, false, "Print one line per iteration.");
@@ -167,6 +169,16 @@ int main(int argc, char** argv) {
       const std::string path =
           methods.size() == 1 ? FLAGS_csv : FLAGS_csv + "." + m + ".csv";
       if (!ceres_asker::bal::WriteTraceCsv(path, result.summary, &error)) return Fail(error);
+    }
+    if (!FLAGS_summary_csv.empty()) {
+      std::string instance = FLAGS_instance;
+      if (instance.empty()) {
+        instance = name.substr(name.find_last_of('/') + 1);
+      }
+      if (!ceres_asker::bal::AppendSummaryCsv(FLAGS_summary_csv, instance, m,
+                                              FLAGS_num_threads, result, &error)) {
+        return Fail(error);
+      }
     }
     if (!FLAGS_final_ply.empty()) {
       const std::string path =
