@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <random>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -104,15 +103,21 @@ TEST(Restoration, HalvesTheScalesWhenNoGridPointIsAcceptable) {
   EXPECT_EQ(r.h, h);
 }
 
-// In a full run, a restoration never moves θ.
-struct MeanResidual {
-  explicit MeanResidual(double v) : v(v) {}
-  template <typename T>
-  bool operator()(const T* x, T* r) const {
-    r[0] = x[0] - v;
+// In a full run, a restoration never moves θ. Trial points beyond x = 1.5
+// cannot be evaluated (the cost function returns false there), while the
+// data pull x towards 3: every such trial is refused and a restoration
+// follows.
+class MeanUpTo : public ceres::SizedCostFunction<1, 1> {
+ public:
+  explicit MeanUpTo(double v) : v_(v) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    if (p[0][0] > 1.5) return false;
+    r[0] = p[0][0] - v_;
+    if (J != nullptr && J[0] != nullptr) J[0][0] = 1.0;
     return true;
   }
-  double v;
+ private:
+  double v_;
 };
 
 class RecordTheta : public IterationCallback {
@@ -121,46 +126,50 @@ class RecordTheta : public IterationCallback {
   ceres::CallbackReturnType operator()(const IterationRecord& r) override {
     kinds.push_back(r.step_kind);
     values.push_back(*x_);
+    scales_h.push_back(r.h);
     return ceres::SOLVER_CONTINUE;
   }
   std::vector<StepKind> kinds;
   std::vector<double> values;
+  std::vector<double> scales_h;
  private:
   const double* x_;
 };
 
 TEST(Restoration, LeavesThetaUnchangedInAFullRun) {
-  std::mt19937 rng(5);
-  std::normal_distribution<double> noise(0.0, 0.3);
-  SmoothTruncatedLoss loss(1.0);
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  double x = 3.0;
-  for (int i = 0; i < 50; ++i) {
-    const double v = (i % 2 ? 0.0 : 5.0) + noise(rng);
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<MeanResidual, 1, 1>(new MeanResidual(v)),
-        &loss, &x);
+  for (ScaleHandling handling :
+       {ScaleHandling::kEliminated, ScaleHandling::kExplicitBlocks}) {
+    SmoothTruncatedLoss loss(1.0);
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    double x = 0.0;
+    for (int i = 0; i < 20; ++i) {
+      problem.AddResidualBlock(new MeanUpTo(3.0 + 0.01 * i), &loss, &x);
+    }
+    Options options;
+    options.scale_handling = handling;
+    options.solver_options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = 40;
+    RecordTheta record(&x);
+    options.callbacks.push_back(&record);
+    Summary summary;
+    Solve(options, &problem, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.message;
+    ASSERT_GT(summary.num_restoration_steps, 0);
+    int seen = 0;
+    for (size_t k = 1; k < record.kinds.size(); ++k) {
+      if (record.kinds[k] != StepKind::kRestoration) continue;
+      EXPECT_EQ(record.values[k], record.values[k - 1]) << "iteration " << k;
+      // A restoration with γ > 0 lowers h (s' = (1 − γ) s).
+      if (summary.iterations[k].gamma > 0) {
+        EXPECT_LT(record.scales_h[k], record.scales_h[k - 1]);
+      }
+      ++seen;
+    }
+    EXPECT_EQ(seen, summary.num_restoration_steps);
+    EXPECT_LE(x, 1.5);
   }
-  Options options;
-  options.solver_options.linear_solver_type = ceres::DENSE_QR;
-  options.function_tolerance = 0.0;
-  options.constraint_tolerance = 0.0;
-  options.max_num_iterations = 60;
-  RecordTheta record(&x);
-  options.callbacks.push_back(&record);
-  Summary summary;
-  Solve(options, &problem, &summary);
-  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.message;
-  ASSERT_GT(summary.num_restoration_steps, 0);
-  int seen = 0;
-  for (size_t k = 1; k < record.kinds.size(); ++k) {
-    if (record.kinds[k] != StepKind::kRestoration) continue;
-    EXPECT_EQ(record.values[k], record.values[k - 1]) << "iteration " << k;
-    ++seen;
-  }
-  EXPECT_EQ(seen, summary.num_restoration_steps);
 }
 
 }  // namespace

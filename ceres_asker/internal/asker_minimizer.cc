@@ -260,11 +260,13 @@ class AskerMinimizer final : public Minimizer {
         new_h = trial_h;
         lambda = std::max(lambda / options_.lambda_decrease, options_.min_lambda);
         lambda_h *= options_.lambda_h_decrease;
+        step_solver_.Accept();
         if (!Linearize()) return;  // a finite trial that fails with Jacobians
         current_cost_ = data_.Cost(data_.squared_norms());
         data_.SaveState(&state_);
       } else {
         // Restoration (eq. 14–15): θ stays, s moves along −s.
+        step_solver_.Reject();
         data_.RestoreState(state_);
         record.step_kind = StepKind::kRestoration;
         ++summary_->num_restoration_steps;

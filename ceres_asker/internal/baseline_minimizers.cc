@@ -159,6 +159,7 @@ class IrlsFamilyMinimizer final : public Minimizer {
       if (accepted) {
         record.step_kind = StepKind::kIrls;
         record.step_is_accepted = true;
+        step_solver_.Accept();
         if (!Linearize()) return;
         data_.SaveState(&state_);
         current = trial;
@@ -167,6 +168,7 @@ class IrlsFamilyMinimizer final : public Minimizer {
         ++summary_->num_cooperative_steps;
       } else {
         record.step_kind = StepKind::kRejected;
+        step_solver_.Reject();
         data_.RestoreState(state_);
         lambda *= 10.0;
         ++summary_->num_rejected_steps;

@@ -148,6 +148,7 @@ void Minimizer::Run() {
     return;
   }
   Minimize();
+  step_solver_.Finish();
   if (!terminated_) {
     SetTermination(ceres::NO_CONVERGENCE,
                    "Maximum number of iterations reached. Number of "

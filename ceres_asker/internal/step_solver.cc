@@ -14,6 +14,12 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
+// A step Ceres refuses is taken to be δ = 0 (and not a failure) beyond this
+// damping, or when the model's gradient is below Ceres' default
+// gradient_tolerance: its predicted decrease is then below round-off.
+constexpr double kZeroStepLambda = 1e12;
+constexpr double kStationaryGradient = 1e-10;
+
 // Jδ for one residual block, into out (num_residuals).
 void JacobianTimesDelta(const ProblemData& data, int block,
                         const double* ambient_delta, double* out) {
@@ -56,7 +62,21 @@ class LinearModelCost final : public ceres::CostFunction {
     const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
     const int p = b.num_residuals;
 
-    JacobianTimesDelta(data, block_, solver_->ambient_delta(), residuals);
+    if (solver_->persistent()) {
+      // Jacobians are only asked for at the linearisation point, where the
+      // model is ε r; a trial's cost only tells Ceres the method's decision.
+      const StepSolver::Phase phase = solver_->phase();
+      if (jacobians == nullptr && phase == StepSolver::Phase::kRejected) {
+        return false;
+      }
+      if (jacobians == nullptr && phase == StepSolver::Phase::kAccepted) {
+        std::fill(residuals, residuals + p, 0.0);
+        return true;
+      }
+      std::fill(residuals, residuals + p, 0.0);
+    } else {
+      JacobianTimesDelta(data, block_, solver_->ambient_delta(), residuals);
+    }
     double dot = 0.0;
     for (int k = 0; k < p; ++k) dot += r[k] * residuals[k];
     double scale_term = 0.0;
@@ -127,7 +147,101 @@ class ScalePriorCost final : public ceres::SizedCostFunction<1, 1> {
   int robust_;
 };
 
+// √w ⊙ (x ⊟ x^t) for one parameter block: the damping of the persistent
+// Solve. Its value is 0 at the linearisation point, the only place where
+// Ceres asks for its Jacobian; a trial's value only carries the decision.
+class DampingCost final : public ceres::CostFunction {
+ public:
+  DampingCost(const StepSolver* solver, int parameter_block)
+      : solver_(solver), parameter_block_(parameter_block) {
+    const ParameterBlock& p = solver->data().parameters()[parameter_block];
+    set_num_residuals(p.tangent_size);
+    mutable_parameter_block_sizes()->push_back(p.size);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const ParameterBlock& p = solver_->data().parameters()[parameter_block_];
+    if (jacobians == nullptr &&
+        solver_->phase() == StepSolver::Phase::kRejected) {
+      return false;
+    }
+    std::fill(residuals, residuals + p.tangent_size, 0.0);
+    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    double* J = jacobians[0];  // tangent_size × size, ambient columns
+    if (p.manifold == nullptr) {
+      std::fill(J, J + p.size * p.size, 0.0);
+      for (int k = 0; k < p.size; ++k) {
+        J[k * p.size + k] = solver_->damping_weight(p.tangent_offset + k);
+      }
+      return true;
+    }
+    // J P = diag(√w) needs J = diag(√w) · MinusJacobian(x^t).
+    const double* x0 = solver_->linearization_point() + p.state_offset;
+    if (!p.manifold->MinusJacobian(x0, J)) return false;
+    for (int t = 0; t < p.tangent_size; ++t) {
+      const double w = solver_->damping_weight(p.tangent_offset + t);
+      for (int a = 0; a < p.size; ++a) J[t * p.size + a] *= w;
+    }
+    return true;
+  }
+
+ private:
+  const StepSolver* solver_;
+  int parameter_block_;
+};
+
+// √(2·offset) and a unit prior on a private parameter that never moves: a
+// constant in Ceres' cost with no effect on the step.
+class OffsetCost final : public ceres::SizedCostFunction<2, 1> {
+ public:
+  explicit OffsetCost(const StepSolver* solver) : solver_(solver) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (jacobians == nullptr &&
+        solver_->phase() == StepSolver::Phase::kRejected) {
+      return false;
+    }
+    residuals[0] = std::sqrt(2.0 * solver_->cost_offset());
+    residuals[1] = parameters[0][0];
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = 0.0;
+      jacobians[0][1] = 1.0;
+    }
+    return true;
+  }
+
+ private:
+  const StepSolver* solver_;
+};
+
 }  // namespace
+
+// Ends the persistent Solve when a step could not be computed or was
+// refused, so that a fresh Solve starts from the method's next model.
+class StepSolver::Steering final : public ceres::IterationCallback {
+ public:
+  explicit Steering(StepSolver* solver) : solver_(solver) {}
+  ceres::CallbackReturnType operator()(
+      const ceres::IterationSummary& summary) override {
+    VLOG(2) << "Ceres iteration " << summary.iteration << " valid "
+            << summary.step_is_valid << " successful "
+            << summary.step_is_successful << " cost " << summary.cost;
+    if (summary.iteration == 0 || summary.step_is_successful) {
+      return ceres::SOLVER_CONTINUE;
+    }
+    std::lock_guard<std::mutex> lock(solver_->mutex_);
+    if (!summary.step_is_valid) {
+      solver_->refused_gradient_max_norm_ = summary.gradient_max_norm;
+      solver_->phase_ = Phase::kNoStep;
+      solver_->changed_.notify_all();
+    }
+    return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+
+ private:
+  StepSolver* solver_;
+};
 
 StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
                        const ceres::Solver::Options& solver_options,
@@ -169,6 +283,18 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
           nullptr, &scale_values_[b.robust_index]);
     }
   }
+  persistent_ = !explicit_scales;
+  if (persistent_) {
+    damping_sqrt_.assign(data->tangent_size(), 0.0);
+    column_norms_.assign(data->tangent_size(), 0.0);
+    for (size_t j = 0; j < data->parameters().size(); ++j) {
+      const ParameterBlock& p = data->parameters()[j];
+      if (p.constant || !shadow_->HasParameterBlock(p.values)) continue;
+      shadow_->AddResidualBlock(new DampingCost(this, static_cast<int>(j)),
+                                nullptr, p.values);
+    }
+    shadow_->AddResidualBlock(new OffsetCost(this), nullptr, &offset_parameter_);
+  }
   for (const ParameterBlock& p : data->parameters()) {
     if (!shadow_->HasParameterBlock(p.values)) continue;
     if (p.manifold != nullptr) {
@@ -209,17 +335,130 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   options_.logging_type = ceres::SILENT;
   options_.update_state_every_iteration = false;
   options_.callbacks.clear();
+  if (persistent_) {
+    // One Solve for as many steps as the method keeps; the damping is in
+    // the DampingCost blocks, Ceres' own is negligible.
+    steering_ = std::make_unique<Steering>(this);
+    options_.callbacks.push_back(steering_.get());
+    options_.max_num_iterations = std::numeric_limits<int>::max() / 2;
+    options_.initial_trust_region_radius = 1e16;
+    options_.max_trust_region_radius = 1e16;
+    options_.min_lm_diagonal = 1e-20;
+    options_.max_lm_diagonal = 1e-20;
+    if (options_.linear_solver_ordering != nullptr) {
+      // A copy of the user's ordering plus the private offset parameter,
+      // which touches nothing else and can be eliminated first.
+      auto ordering = std::make_shared<ceres::ParameterBlockOrdering>(
+          *options_.linear_solver_ordering);
+      ordering->AddElementToGroup(&offset_parameter_, 0);
+      options_.linear_solver_ordering = ordering;
+    }
+  }
   if (explicit_scales && options_.linear_solver_ordering != nullptr) {
     // The user's ordering does not know the scales; let Ceres choose.
     options_.linear_solver_ordering.reset();
   }
 }
 
-StepSolver::~StepSolver() = default;
+StepSolver::~StepSolver() { Finish(); }
 
-void StepSolver::PrepareForEvaluation(bool /*evaluate_jacobians*/,
+void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
                                       bool /*new_evaluation_point*/) {
-  ComputeAmbientDelta();
+  if (!persistent_) {
+    ComputeAmbientDelta();
+    return;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  VLOG(2) << "PrepareForEvaluation jacobians " << evaluate_jacobians
+          << " phase " << static_cast<int>(phase_.load());
+  if (evaluate_jacobians) {
+    // A linearisation: at the start, or at a trial the method kept.
+    if (phase_ == Phase::kAccepted) ++offset_level_;
+    phase_ = Phase::kSolving;
+    return;
+  }
+  if (phase_ != Phase::kSolving) return;  // e.g. Ceres' own final evaluation
+  phase_ = Phase::kTrialReady;
+  changed_.notify_all();
+  changed_.wait(lock, [this] {
+    return phase_ == Phase::kAccepted || phase_ == Phase::kRejected;
+  });
+}
+
+void StepSolver::RunSolve() {
+  ceres::Solve(options_, shadow_.get(), &ceres_summary_);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (phase_ != Phase::kNoStep) phase_ = Phase::kEnded;
+  changed_.notify_all();
+}
+
+void StepSolver::Reject() {
+  if (!worker_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (phase_ == Phase::kTrialReady) {
+      phase_ = Phase::kRejected;
+      changed_.notify_all();
+    }
+  }
+  worker_.join();
+  phase_ = Phase::kIdle;
+}
+
+void StepSolver::Finish() { Reject(); }
+
+void StepSolver::SetDampingWeights(double lambda) {
+  // w_k = max(λ, η (ÃᵀÃ)_kk), with Ã the model's tangent Jacobian.
+  std::fill(column_norms_.begin(), column_norms_.end(), 0.0);
+  if (relative_damping_floor_ > 0.0) {
+    const std::vector<ResidualBlock>& blocks = data_->residual_blocks();
+    for (size_t i = 0; i < blocks.size(); ++i) {
+      const ResidualBlock& b = blocks[i];
+      const BlockModel& m = models_[i];
+      const double* r = data_->residuals(static_cast<int>(i));
+      const double r2 = data_->squared_norm(static_cast<int>(i));
+      const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
+      for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+        const double* J = b.jacobian_pointers[k];
+        if (J == nullptr) continue;
+        const int pj = b.parameter_blocks[k];
+        const ParameterBlock& p = data_->parameters()[pj];
+        const double* P = p.manifold ? data_->plus_jacobian(pj) : nullptr;
+        for (int t = 0; t < p.tangent_size; ++t) {
+          // Column t of Ã P: α (J P − β r rᵀ J P / ‖r‖²).
+          double rj = 0.0, col2 = 0.0;
+          for (int e = 0; e < b.num_residuals; ++e) {
+            double jt = 0.0;
+            if (P == nullptr) {
+              jt = J[e * p.size + t];
+            } else {
+              for (int a = 0; a < p.size; ++a) {
+                jt += J[e * p.size + a] * P[a * p.tangent_size + t];
+              }
+            }
+            rj += r[e] * jt;
+          }
+          for (int e = 0; e < b.num_residuals; ++e) {
+            double jt = 0.0;
+            if (P == nullptr) {
+              jt = J[e * p.size + t];
+            } else {
+              for (int a = 0; a < p.size; ++a) {
+                jt += J[e * p.size + a] * P[a * p.tangent_size + t];
+              }
+            }
+            const double v = m.alpha * (jt - beta_over_r2 * r[e] * rj);
+            col2 += v * v;
+          }
+          column_norms_[p.tangent_offset + t] += col2;
+        }
+      }
+    }
+  }
+  for (size_t k = 0; k < damping_sqrt_.size(); ++k) {
+    damping_sqrt_[k] =
+        std::sqrt(std::max(lambda, relative_damping_floor_ * column_norms_[k]));
+  }
 }
 
 void StepSolver::ComputeAmbientDelta() {
@@ -249,6 +488,64 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
                                double max_relative_block_step,
                                std::string* message) {
   state_ = &state;
+  StepStatus status = persistent_ ? ComputePersistent(lambda, message)
+                                  : ComputeOnce(lambda, message);
+  if (status == StepStatus::kLinearSolverFailure &&
+      (lambda >= kZeroStepLambda ||
+       refused_gradient_max_norm_ <= kStationaryGradient)) {
+    // The model's decrease is below round-off, so Ceres refuses the step;
+    // the step is δ = 0 (with explicit scales, the scales stay too).
+    data_->RestoreState(state);
+    if (explicit_scales_) scale_values_ = scale_origin_;
+    status = StepStatus::kSuccess;
+  }
+  if (status != StepStatus::kSuccess) {
+    data_->RestoreState(state);
+    state_ = nullptr;
+    return status;
+  }
+  return FinishStep(state, max_relative_block_step, message);
+}
+
+StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
+  SetDampingWeights(lambda);
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (worker_.joinable() && phase_ == Phase::kTrialReady) {
+    phase_ = Phase::kAccepted;  // the method kept the last trial
+    changed_.notify_all();
+  } else {
+    if (worker_.joinable()) {  // a Solve that ended by itself
+      lock.unlock();
+      worker_.join();
+      lock.lock();
+    }
+    // Ceres may evaluate the starting point's cost before linearising it;
+    // only residual evaluations after a linearisation are trials.
+    phase_ = Phase::kStarting;
+    worker_ = std::thread([this] { RunSolve(); });
+  }
+  changed_.wait(lock, [this] {
+    return phase_ == Phase::kTrialReady || phase_ == Phase::kNoStep ||
+           phase_ == Phase::kEnded;
+  });
+  if (phase_ == Phase::kTrialReady) return StepStatus::kSuccess;
+  const bool converged = phase_ == Phase::kEnded &&
+                         ceres_summary_.termination_type == ceres::CONVERGENCE;
+  lock.unlock();
+  worker_.join();
+  phase_ = Phase::kIdle;
+  // Ceres found the model stationary at the linearisation point (zero
+  // gradient or zero step): the step is δ = 0.
+  if (converged) return StepStatus::kSuccess;
+  if (message != nullptr) {
+    *message = ceres_summary_.termination_type == ceres::FAILURE
+                   ? ceres_summary_.message
+                   : "the linear solver could not compute a step";
+  }
+  return StepStatus::kLinearSolverFailure;
+}
+
+StepStatus StepSolver::ComputeOnce(double lambda, std::string* message) {
   if (explicit_scales_) scale_values_ = scale_origin_;
   if (relative_damping_floor_ > 0.0) {
     options_.initial_trust_region_radius = 1.0 / relative_damping_floor_;
@@ -260,7 +557,6 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
     options_.max_lm_diagonal = 1.0;
   }
   ceres::Solve(options_, shadow_.get(), &ceres_summary_);
-
   bool stepped = false;
   if (ceres_summary_.termination_type != ceres::FAILURE) {
     if (ceres_summary_.iterations.size() >= 2) {
@@ -269,24 +565,21 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
       stepped = true;  // zero gradient: the model's minimum is δ = 0
     }
   }
-  if (!stepped) {
-    if (VLOG_IS_ON(1) && ceres_summary_.iterations.size() >= 2) {
-      const ceres::IterationSummary& it = ceres_summary_.iterations[1];
-      VLOG(1) << "No step at lambda " << lambda << ": valid " << it.step_is_valid
-              << " relative_decrease " << it.relative_decrease << " cost_change "
-              << it.cost_change << " cost " << ceres_summary_.iterations[0].cost
-              << " step_norm " << it.step_norm << " | " << ceres_summary_.message;
-    }
-    data_->RestoreState(state);
-    if (message != nullptr) {
-      *message = ceres_summary_.termination_type == ceres::FAILURE
-                     ? ceres_summary_.message
-                     : "the linear solver could not compute a step";
-    }
-    state_ = nullptr;
-    return StepStatus::kLinearSolverFailure;
+  if (stepped) return StepStatus::kSuccess;
+  refused_gradient_max_norm_ = ceres_summary_.iterations.empty()
+                                   ? 0.0
+                                   : ceres_summary_.iterations[0].gradient_max_norm;
+  if (message != nullptr) {
+    *message = ceres_summary_.termination_type == ceres::FAILURE
+                   ? ceres_summary_.message
+                   : "the linear solver could not compute a step";
   }
+  return StepStatus::kLinearSolverFailure;
+}
 
+StepStatus StepSolver::FinishStep(const std::vector<double>& state,
+                                  double max_relative_block_step,
+                                  std::string* message) {
   ComputeAmbientDelta();
   bool valid = true;
   for (const ParameterBlock& p : data_->parameters()) {
@@ -311,6 +604,7 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
     }
   }
   if (!valid) {
+    Reject();
     data_->RestoreState(state);
     if (message != nullptr) {
       *message = "the step is not finite or exceeds max_relative_block_step";
@@ -325,7 +619,6 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
                        j_delta_.data() +
                            data_->residual_blocks()[i].residual_offset);
   }
-  state_ = nullptr;
   return StepStatus::kSuccess;
 }
 

@@ -18,9 +18,29 @@
 //
 // The model is handed to Ceres as a shadow ceres::Problem over the user's own
 // parameter arrays, built once: each residual block is a LinearModelCost
-// wrapping its block's linearisation. Its value at a trial point is the
-// model's, so Ceres' trust-region test always accepts the step it computed;
-// the method decides for itself. Damping is λI with a relative floor:
+// wrapping its block's linearisation.
+//
+// Eliminated scales (the default) run ONE ceres::Solve for many steps, so
+// that Ceres' preprocessing (program, ordering, symbolic factorisation) is
+// paid once instead of every iteration. The Solve runs on a worker thread
+// and is steered through the shadow problem's EvaluationCallback: when
+// Ceres asks for the cost of its trial point, the worker hands the trial
+// (already in the parameter arrays) to the method and waits. If the method
+// keeps it (Accept, then the next Compute), the model returns a zero cost so
+// Ceres accepts and linearises there — with the model the method has set
+// meanwhile. If the method refuses it (Reject), the model fails to evaluate,
+// Ceres rejects the step and the iteration callback ends the Solve; the next
+// Compute starts a new one. Damping is then carried by one residual block
+// per parameter block, √w_k (x − x^t)_k, so that it can change every step
+// while Ceres' own LM damping is negligible (radius 1e16, diagonal 1e-20).
+// Ceres judges a step by comparing costs across linearisations, which here
+// belong to different models; so one more residual block, on a private
+// 1-d parameter with zero Jacobian, adds a constant that falls by far more
+// than any model change with every kept step (OffsetCost). Ceres then
+// accepts every kept trial, and the step it computes is untouched.
+//
+// Explicit scales keep the simple form: one one-iteration Solve per step,
+// whose model value at the trial point makes Ceres accept it. Damping is λI with a relative floor:
 // Ceres' LM adds clamp(diag(JᵀJ), min_lm_diagonal, ∞) / radius, so with
 // radius = 1/η and min_lm_diagonal = λ/η (no Jacobi scaling) coordinate k
 // gets max(λ, η (JᵀJ)_kk); with η = 0, min = max_lm_diagonal = 1 and
@@ -28,8 +48,12 @@
 #ifndef CERES_ASKER_INTERNAL_STEP_SOLVER_H_
 #define CERES_ASKER_INTERNAL_STEP_SOLVER_H_
 
+#include <atomic>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ceres/evaluation_callback.h"
@@ -84,6 +108,14 @@ class StepSolver : public ceres::EvaluationCallback {
   // that times max(1, ‖block‖).
   StepStatus Compute(double lambda, const std::vector<double>& state,
                      double max_relative_block_step, std::string* message);
+  // After kSuccess, the method must either keep the trial point (Accept(),
+  // then re-linearise there and set the next model before Compute()) or
+  // refuse it (Reject(), after which the parameter arrays hold the
+  // linearisation point again). Finish() ends any Solve in progress; it must
+  // be called before the parameters are written by anyone else.
+  void Accept() {}
+  void Reject();
+  void Finish();
 
   const std::vector<double>& tangent_delta() const { return tangent_delta_; }
   const std::vector<double>& scale_delta() const { return scale_delta_; }
@@ -99,7 +131,29 @@ class StepSolver : public ceres::EvaluationCallback {
   void PrepareForEvaluation(bool evaluate_jacobians,
                             bool new_evaluation_point) override;
 
-  // For LinearModelCost.
+  // For the model's cost functions.
+  enum class Phase {
+    kIdle,        // no Solve in progress
+    kStarting,    // a Solve has started but not yet linearised
+    kSolving,     // Ceres has linearised and is solving
+    kTrialReady,  // Ceres waits in the trial evaluation for a decision
+    kAccepted,    // the trial is kept: evaluate it as cost 0
+    kRejected,    // the trial is refused: fail its evaluation
+    kNoStep,      // Ceres could not compute a step
+    kEnded,       // the Solve returned
+  };
+  Phase phase() const { return phase_.load(std::memory_order_acquire); }
+  bool persistent() const { return persistent_; }
+  // The constant OffsetCost adds to Ceres' cost: falls with each kept step.
+  double cost_offset() const {
+    const int level = offset_level_.load(std::memory_order_acquire) +
+                      (phase() == Phase::kAccepted ? 1 : 0);
+    return 1e200 * (1.0 - 1e-7 * level);
+  }
+  double damping_weight(int tangent_index) const {
+    return damping_sqrt_[tangent_index];
+  }
+  const double* linearization_point() const { return state_->data(); }
   const ProblemData& data() const { return *data_; }
   const double* ambient_delta() const { return ambient_delta_.data(); }
   const BlockModel& model(int block) const { return models_[block]; }
@@ -107,6 +161,13 @@ class StepSolver : public ceres::EvaluationCallback {
 
  private:
   void ComputeAmbientDelta();
+  StepStatus ComputeOnce(double lambda, std::string* message);
+  StepStatus ComputePersistent(double lambda, std::string* message);
+  StepStatus FinishStep(const std::vector<double>& state,
+                        double max_relative_block_step, std::string* message);
+  void SetDampingWeights(double lambda);
+  void RunSolve();
+  class Steering;
 
   ProblemData* data_;
   bool explicit_scales_;
@@ -124,6 +185,20 @@ class StepSolver : public ceres::EvaluationCallback {
   std::vector<double> scale_delta_;
   std::vector<double> j_delta_;
   ceres::Solver::Summary ceres_summary_;
+
+  // Persistent Solve (eliminated scales).
+  bool persistent_ = false;
+  std::vector<double> damping_sqrt_;  // √w_k per tangent coordinate
+  std::vector<double> column_norms_;  // diag(ÃᵀÃ), scratch
+  std::unique_ptr<Steering> steering_;
+  std::atomic<Phase> phase_{Phase::kIdle};
+  std::atomic<int> offset_level_{0};
+  // max |∇| of the model at the linearisation where Ceres refused a step.
+  double refused_gradient_max_norm_ = 0.0;
+  double offset_parameter_ = 0.0;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::thread worker_;
 };
 
 }  // namespace internal
