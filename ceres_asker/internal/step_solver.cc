@@ -147,66 +147,29 @@ class ScalePriorCost final : public ceres::SizedCostFunction<1, 1> {
   int robust_;
 };
 
-// √w ⊙ (x ⊟ x^t) for one parameter block: the damping of the persistent
-// Solve. Its value is 0 at the linearisation point, the only place where
-// Ceres asks for its Jacobian; a trial's value only carries the decision.
-class DampingCost final : public ceres::CostFunction {
+// A constant in Ceres' cost with no effect on the step: residual
+// (√(2·offset), 0, …) with a zero Jacobian on one of the problem's own
+// parameter blocks, sized like that block's other residuals so that Ceres
+// keeps its specialised Schur eliminator.
+class OffsetCost final : public ceres::CostFunction {
  public:
-  DampingCost(const StepSolver* solver, int parameter_block)
-      : solver_(solver), parameter_block_(parameter_block) {
-    const ParameterBlock& p = solver->data().parameters()[parameter_block];
-    set_num_residuals(p.tangent_size);
-    mutable_parameter_block_sizes()->push_back(p.size);
+  OffsetCost(const StepSolver* solver, int num_residuals, int parameter_size)
+      : solver_(solver) {
+    set_num_residuals(num_residuals);
+    mutable_parameter_block_sizes()->push_back(parameter_size);
   }
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const ParameterBlock& p = solver_->data().parameters()[parameter_block_];
-    if (jacobians == nullptr &&
-        solver_->phase() == StepSolver::Phase::kRejected) {
-      return false;
-    }
-    std::fill(residuals, residuals + p.tangent_size, 0.0);
-    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
-    double* J = jacobians[0];  // tangent_size × size, ambient columns
-    if (p.manifold == nullptr) {
-      std::fill(J, J + p.size * p.size, 0.0);
-      for (int k = 0; k < p.size; ++k) {
-        J[k * p.size + k] = solver_->damping_weight(p.tangent_offset + k);
-      }
-      return true;
-    }
-    // J P = diag(√w) needs J = diag(√w) · MinusJacobian(x^t).
-    const double* x0 = solver_->linearization_point() + p.state_offset;
-    if (!p.manifold->MinusJacobian(x0, J)) return false;
-    for (int t = 0; t < p.tangent_size; ++t) {
-      const double w = solver_->damping_weight(p.tangent_offset + t);
-      for (int a = 0; a < p.size; ++a) J[t * p.size + a] *= w;
-    }
-    return true;
-  }
-
- private:
-  const StepSolver* solver_;
-  int parameter_block_;
-};
-
-// √(2·offset) and a unit prior on a private parameter that never moves: a
-// constant in Ceres' cost with no effect on the step.
-class OffsetCost final : public ceres::SizedCostFunction<2, 1> {
- public:
-  explicit OffsetCost(const StepSolver* solver) : solver_(solver) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
+  bool Evaluate(double const* const* /*parameters*/, double* residuals,
                 double** jacobians) const override {
     if (jacobians == nullptr &&
         solver_->phase() == StepSolver::Phase::kRejected) {
       return false;
     }
+    std::fill(residuals, residuals + num_residuals(), 0.0);
     residuals[0] = std::sqrt(2.0 * solver_->cost_offset());
-    residuals[1] = parameters[0][0];
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = 0.0;
-      jacobians[0][1] = 1.0;
+      std::fill(jacobians[0],
+                jacobians[0] + num_residuals() * parameter_block_sizes()[0],
+                0.0);
     }
     return true;
   }
@@ -285,15 +248,20 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   }
   persistent_ = !explicit_scales;
   if (persistent_) {
-    damping_sqrt_.assign(data->tangent_size(), 0.0);
-    column_norms_.assign(data->tangent_size(), 0.0);
-    for (size_t j = 0; j < data->parameters().size(); ++j) {
-      const ParameterBlock& p = data->parameters()[j];
-      if (p.constant || !shadow_->HasParameterBlock(p.values)) continue;
-      shadow_->AddResidualBlock(new DampingCost(this, static_cast<int>(j)),
-                                nullptr, p.values);
+    // The offset goes on the last non-constant parameter block of the
+    // first residual block that has one (a point, in bundle adjustment).
+    for (const ResidualBlock& b : data->residual_blocks()) {
+      int chosen = -1;
+      for (int j : b.parameter_blocks) {
+        if (!data->parameters()[j].constant) chosen = j;
+      }
+      if (chosen < 0) continue;
+      const ParameterBlock& p = data->parameters()[chosen];
+      shadow_->AddResidualBlock(
+          new OffsetCost(this, std::max(1, b.num_residuals), p.size), nullptr,
+          p.values);
+      break;
     }
-    shadow_->AddResidualBlock(new OffsetCost(this), nullptr, &offset_parameter_);
   }
   for (const ParameterBlock& p : data->parameters()) {
     if (!shadow_->HasParameterBlock(p.values)) continue;
@@ -323,7 +291,6 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   options_.max_num_iterations = 1;
   options_.max_solver_time_in_seconds = 1e9;
   options_.jacobi_scaling = false;
-  options_.max_trust_region_radius = 1e32;
   options_.min_trust_region_radius = 1e-32;
   options_.min_relative_decrease = 1e-12;
   options_.function_tolerance = 0.0;
@@ -336,23 +303,10 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   options_.update_state_every_iteration = false;
   options_.callbacks.clear();
   if (persistent_) {
-    // One Solve for as many steps as the method keeps; the damping is in
-    // the DampingCost blocks, Ceres' own is negligible.
+    // One Solve for as many steps as the method keeps at one damping.
     steering_ = std::make_unique<Steering>(this);
     options_.callbacks.push_back(steering_.get());
     options_.max_num_iterations = std::numeric_limits<int>::max() / 2;
-    options_.initial_trust_region_radius = 1e16;
-    options_.max_trust_region_radius = 1e16;
-    options_.min_lm_diagonal = 1e-20;
-    options_.max_lm_diagonal = 1e-20;
-    if (options_.linear_solver_ordering != nullptr) {
-      // A copy of the user's ordering plus the private offset parameter,
-      // which touches nothing else and can be eliminated first.
-      auto ordering = std::make_shared<ceres::ParameterBlockOrdering>(
-          *options_.linear_solver_ordering);
-      ordering->AddElementToGroup(&offset_parameter_, 0);
-      options_.linear_solver_ordering = ordering;
-    }
   }
   if (explicit_scales && options_.linear_solver_ordering != nullptr) {
     // The user's ordering does not know the scales; let Ceres choose.
@@ -407,60 +361,6 @@ void StepSolver::Reject() {
 
 void StepSolver::Finish() { Reject(); }
 
-void StepSolver::SetDampingWeights(double lambda) {
-  // w_k = max(λ, η (ÃᵀÃ)_kk), with Ã the model's tangent Jacobian.
-  std::fill(column_norms_.begin(), column_norms_.end(), 0.0);
-  if (relative_damping_floor_ > 0.0) {
-    const std::vector<ResidualBlock>& blocks = data_->residual_blocks();
-    for (size_t i = 0; i < blocks.size(); ++i) {
-      const ResidualBlock& b = blocks[i];
-      const BlockModel& m = models_[i];
-      const double* r = data_->residuals(static_cast<int>(i));
-      const double r2 = data_->squared_norm(static_cast<int>(i));
-      const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
-      for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
-        const double* J = b.jacobian_pointers[k];
-        if (J == nullptr) continue;
-        const int pj = b.parameter_blocks[k];
-        const ParameterBlock& p = data_->parameters()[pj];
-        const double* P = p.manifold ? data_->plus_jacobian(pj) : nullptr;
-        for (int t = 0; t < p.tangent_size; ++t) {
-          // Column t of Ã P: α (J P − β r rᵀ J P / ‖r‖²).
-          double rj = 0.0, col2 = 0.0;
-          for (int e = 0; e < b.num_residuals; ++e) {
-            double jt = 0.0;
-            if (P == nullptr) {
-              jt = J[e * p.size + t];
-            } else {
-              for (int a = 0; a < p.size; ++a) {
-                jt += J[e * p.size + a] * P[a * p.tangent_size + t];
-              }
-            }
-            rj += r[e] * jt;
-          }
-          for (int e = 0; e < b.num_residuals; ++e) {
-            double jt = 0.0;
-            if (P == nullptr) {
-              jt = J[e * p.size + t];
-            } else {
-              for (int a = 0; a < p.size; ++a) {
-                jt += J[e * p.size + a] * P[a * p.tangent_size + t];
-              }
-            }
-            const double v = m.alpha * (jt - beta_over_r2 * r[e] * rj);
-            col2 += v * v;
-          }
-          column_norms_[p.tangent_offset + t] += col2;
-        }
-      }
-    }
-  }
-  for (size_t k = 0; k < damping_sqrt_.size(); ++k) {
-    damping_sqrt_[k] =
-        std::sqrt(std::max(lambda, relative_damping_floor_ * column_norms_[k]));
-  }
-}
-
 void StepSolver::ComputeAmbientDelta() {
   if (state_ == nullptr) return;
   data_->TangentDelta(*state_, tangent_delta_.data());
@@ -482,6 +382,24 @@ void StepSolver::ComputeAmbientDelta() {
       u[row] = sum;
     }
   }
+}
+
+void StepSolver::SetDamping(double lambda) {
+  // Ceres' LM adds clamp((JᵀJ)_kk, min_lm_diagonal, max_lm_diagonal) / radius
+  // to coordinate k. The radius never changes within a Solve: every kept
+  // step has relative decrease ≥ 1, which would grow it, and
+  // max_trust_region_radius caps it at its initial value.
+  if (relative_damping_floor_ > 0.0) {
+    options_.initial_trust_region_radius = 1.0 / relative_damping_floor_;
+    options_.min_lm_diagonal = lambda / relative_damping_floor_;
+    options_.max_lm_diagonal = std::numeric_limits<double>::max();
+  } else {
+    options_.initial_trust_region_radius = 1.0 / lambda;
+    options_.min_lm_diagonal = 1.0;
+    options_.max_lm_diagonal = 1.0;
+  }
+  options_.max_trust_region_radius =
+      persistent_ ? options_.initial_trust_region_radius : 1e32;
 }
 
 StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
@@ -508,12 +426,19 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
 }
 
 StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
-  SetDampingWeights(lambda);
+  if (worker_.joinable() && lambda != solve_lambda_) {
+    // The damping is fixed for a Solve: end it (Ceres writes back its last
+    // point) and start again from the method's current one.
+    Reject();
+    data_->RestoreState(*state_);
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   if (worker_.joinable() && phase_ == Phase::kTrialReady) {
     phase_ = Phase::kAccepted;  // the method kept the last trial
     changed_.notify_all();
   } else {
+    SetDamping(lambda);
+    solve_lambda_ = lambda;
     if (worker_.joinable()) {  // a Solve that ended by itself
       lock.unlock();
       worker_.join();
@@ -547,15 +472,7 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
 
 StepStatus StepSolver::ComputeOnce(double lambda, std::string* message) {
   if (explicit_scales_) scale_values_ = scale_origin_;
-  if (relative_damping_floor_ > 0.0) {
-    options_.initial_trust_region_radius = 1.0 / relative_damping_floor_;
-    options_.min_lm_diagonal = lambda / relative_damping_floor_;
-    options_.max_lm_diagonal = std::numeric_limits<double>::max();
-  } else {
-    options_.initial_trust_region_radius = 1.0 / lambda;
-    options_.min_lm_diagonal = 1.0;
-    options_.max_lm_diagonal = 1.0;
-  }
+  SetDamping(lambda);
   ceres::Solve(options_, shadow_.get(), &ceres_summary_);
   bool stepped = false;
   if (ceres_summary_.termination_type != ceres::FAILURE) {

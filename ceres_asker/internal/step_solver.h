@@ -30,14 +30,14 @@
 // Ceres accepts and linearises there — with the model the method has set
 // meanwhile. If the method refuses it (Reject), the model fails to evaluate,
 // Ceres rejects the step and the iteration callback ends the Solve; the next
-// Compute starts a new one. Damping is then carried by one residual block
-// per parameter block, √w_k (x − x^t)_k, so that it can change every step
-// while Ceres' own LM damping is negligible (radius 1e16, diagonal 1e-20).
-// Ceres judges a step by comparing costs across linearisations, which here
-// belong to different models; so one more residual block, on a private
-// 1-d parameter with zero Jacobian, adds a constant that falls by far more
-// than any model change with every kept step (OffsetCost). Ceres then
-// accepts every kept trial, and the step it computes is untouched.
+// Compute starts a new one; so does a change of λ, since Ceres' damping is
+// fixed for a Solve (λ changes only for the first few steps, until it
+// reaches its floor, and after a refusal). Ceres judges a step by comparing
+// costs across linearisations, which here belong to different models; so
+// one more residual block, with a zero Jacobian, adds a constant to Ceres'
+// cost that falls by far more than any model change with every kept step
+// (OffsetCost). Ceres then accepts every kept trial, and the step it
+// computes is untouched.
 //
 // Explicit scales keep the simple form: one one-iteration Solve per step,
 // whose model value at the trial point makes Ceres accept it. Damping is λI with a relative floor:
@@ -150,10 +150,6 @@ class StepSolver : public ceres::EvaluationCallback {
                       (phase() == Phase::kAccepted ? 1 : 0);
     return 1e200 * (1.0 - 1e-7 * level);
   }
-  double damping_weight(int tangent_index) const {
-    return damping_sqrt_[tangent_index];
-  }
-  const double* linearization_point() const { return state_->data(); }
   const ProblemData& data() const { return *data_; }
   const double* ambient_delta() const { return ambient_delta_.data(); }
   const BlockModel& model(int block) const { return models_[block]; }
@@ -165,7 +161,7 @@ class StepSolver : public ceres::EvaluationCallback {
   StepStatus ComputePersistent(double lambda, std::string* message);
   StepStatus FinishStep(const std::vector<double>& state,
                         double max_relative_block_step, std::string* message);
-  void SetDampingWeights(double lambda);
+  void SetDamping(double lambda);
   void RunSolve();
   class Steering;
 
@@ -188,14 +184,12 @@ class StepSolver : public ceres::EvaluationCallback {
 
   // Persistent Solve (eliminated scales).
   bool persistent_ = false;
-  std::vector<double> damping_sqrt_;  // √w_k per tangent coordinate
-  std::vector<double> column_norms_;  // diag(ÃᵀÃ), scratch
+  double solve_lambda_ = 0.0;  // λ of the Solve in progress
   std::unique_ptr<Steering> steering_;
   std::atomic<Phase> phase_{Phase::kIdle};
   std::atomic<int> offset_level_{0};
   // max |∇| of the model at the linearisation where Ceres refused a step.
   double refused_gradient_max_norm_ = 0.0;
-  double offset_parameter_ = 0.0;
   std::mutex mutex_;
   std::condition_variable changed_;
   std::thread worker_;
