@@ -60,14 +60,22 @@ class IterationCallback {
 };
 
 struct Options {
-  // The defaults follow the paper and asker-method.md; Reference() below
-  // gives the conventions of the authors' code.
+  // The defaults are the paper's constants with the formulation that
+  // measured best (README, "Which formulation"): the reference code's ½h in
+  // the cooperative step and initial λ 0.1, plus final_irls_iterations = 10.
+  // On the three BAL instances of asker-method.md §9 they end at or below
+  // the reference implementation's Ψ; the paper's own text (Paper()) ends
+  // about 1 % above it.
   Options();
+
+  // The paper as written (supplement §10–13): h in the step (g_h = 2s,
+  // H_h = 2(1 + λ_h)), initial λ 0.5, no final IRLS iterations.
+  static Options Paper();
 
   // The conventions of the authors' SSBA-based implementation, so that its
   // published numbers can be regressed against (asker-method.md §4–5):
   // initial λ 0.1, ½h in the cooperative step (g_h = s, the s diagonal gets
-  // μ_h + λ_h). Its latent bugs are not reproduced.
+  // μ_h + λ_h), no final IRLS iterations. Its latent bugs are not reproduced.
   static Options Reference();
 
   // True if every field is usable. Otherwise *error (if not null) names the
@@ -101,7 +109,7 @@ struct Options {
   // bundle adjustment has a 7-dof gauge freedom and the undamped system is
   // singular), reset to initial_lambda after a rejection, multiplied by
   // lambda_increase after a failed linear solve.
-  double initial_lambda = 0.5;
+  double initial_lambda = 0.1;
   double min_lambda = 1e-5;
   double lambda_decrease = 10.0;
   double lambda_increase = 10.0;
@@ -111,19 +119,22 @@ struct Options {
   double initial_lambda_h = 2.0;
   double lambda_h_decrease = 0.9;
 
-  // Reference convention: ½h instead of h in the cooperative step. With it,
-  // s = 0 is an unstable point of the surrogate for some residuals and h
-  // never reaches 0 (asker-method.md §4); it nevertheless reaches lower Ψ
-  // on the BAL instances measured there.
-  bool half_h_in_step = false;
+  // The reference code's ½h instead of the paper's h in the cooperative
+  // step. With it, s = 0 is an unstable point of the surrogate for some
+  // residuals and h never reaches 0 by itself (asker-method.md §4), but the
+  // scales fall more slowly, the graduation lasts longer and Ψ ends lower on
+  // every BAL instance measured (README); final_irls_iterations then takes
+  // the iterate to a minimum of Ψ itself.
+  bool half_h_in_step = true;
 
   // The last final_irls_iterations of max_num_iterations run with every s_i
   // set to 0 (and a fresh filter): the problem is then the original one and
   // the cooperative step is damped IRLS on Ψ (supplement §12: "when all s_i
   // are set to 0, our algorithm reverts to IRLS"). With ½h the scales never
   // reach 0 by themselves (asker-method.md §4), and these few iterations
-  // take the iterate to a minimum of Ψ itself. 0 disables.
-  int final_irls_iterations = 0;
+  // take the iterate to a minimum of Ψ itself. Applies only when
+  // max_num_iterations > final_irls_iterations. 0 disables.
+  int final_irls_iterations = 10;
 
   // Restoration step, eq. 14–15: γ on an even grid of this many points over
   // [−restoration_max_gamma, restoration_max_gamma].

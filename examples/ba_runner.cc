@@ -35,10 +35,11 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& name,
 
 bool ValidateRunOptions(const BaRunOptions& options, std::string* error) {
   Method method;
-  if (options.method != "asker_reference" &&
+  if (options.method != "asker_reference" && options.method != "asker_paper" &&
       !StringToMethod(options.method, &method)) {
     *error = "unknown method '" + options.method +
-             "' (expected asker, asker_reference, irls, gnc, moo or ceres)";
+             "' (expected asker, asker_paper, asker_reference, irls, gnc, moo "
+             "or ceres)";
     return false;
   }
   if (!(options.tau > 0.0)) {
@@ -56,8 +57,12 @@ bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
   if (!ValidateRunOptions(run, error)) return false;
   std::unique_ptr<ceres::LossFunction> loss = MakeLoss(run.loss, run.tau, error);
 
-  Options options = run.method == "asker_reference" ? Options::Reference() : Options();
-  if (run.method != "asker_reference") StringToMethod(run.method, &options.method);
+  Options options = run.method == "asker_reference" ? Options::Reference()
+                    : run.method == "asker_paper"   ? Options::Paper()
+                                                    : Options();
+  if (run.method != "asker_reference" && run.method != "asker_paper") {
+    StringToMethod(run.method, &options.method);
+  }
   options.max_num_iterations = run.num_iterations;
   options.gnc_levels = run.gnc_levels;
   options.minimizer_progress_to_stdout = run.progress;

@@ -18,7 +18,8 @@ namespace ceres_asker {
 namespace bal {
 
 struct BaRunOptions {
-  // asker, asker_reference, irls, gnc, moo, ceres.
+  // asker (the library's defaults), asker_paper (Options::Paper()),
+  // asker_reference (Options::Reference()), irls, gnc, moo, ceres.
   std::string method = "asker";
   int gnc_levels = 5;
   int num_iterations = 100;

@@ -157,12 +157,14 @@ void ExpectFirstStepMatchesDenseSolve(Options options) {
 
 TEST(CooperativeStep, EliminatedScalesEqualDenseJointSolve) {
   ExpectFirstStepMatchesDenseSolve(Options());
+  ExpectFirstStepMatchesDenseSolve(Options::Paper());
 }
 
 TEST(CooperativeStep, ExplicitScaleBlocksEqualDenseJointSolve) {
-  Options options;
-  options.scale_handling = ScaleHandling::kExplicitBlocks;
-  ExpectFirstStepMatchesDenseSolve(options);
+  for (Options options : {Options(), Options::Paper()}) {
+    options.scale_handling = ScaleHandling::kExplicitBlocks;
+    ExpectFirstStepMatchesDenseSolve(options);
+  }
 }
 
 TEST(CooperativeStep, ReferenceConventionEliminatedEqualsDenseJointSolve) {
@@ -192,11 +194,12 @@ class Trace : public IterationCallback {
 };
 
 TEST(CooperativeStep, EliminatedAndExplicitPathsGiveTheSameIterates) {
-  for (bool reference : {false, true}) {
-    std::vector<Trace> traces;
+  for (int preset = 0; preset < 3; ++preset) {
     Fixture eliminated, explicit_blocks;
     Trace t1(&eliminated.a, &eliminated.b), t2(&explicit_blocks.a, &explicit_blocks.b);
-    Options options = reference ? Options::Reference() : Options();
+    Options options = preset == 0   ? Options()
+                      : preset == 1 ? Options::Paper()
+                                    : Options::Reference();
     options.max_num_iterations = 40;
     options.function_tolerance = 0.0;
     options.constraint_tolerance = 0.0;  // run all 40 iterations

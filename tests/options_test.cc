@@ -12,7 +12,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-TEST(Options, DefaultsAreValidAndFollowThePaper) {
+TEST(Options, DefaultsAreValidWithThePaperConstantsAndTheMeasuredFormulation) {
   Options options;
   std::string error;
   EXPECT_TRUE(options.IsValid(&error)) << error;
@@ -22,11 +22,12 @@ TEST(Options, DefaultsAreValidAndFollowThePaper) {
   EXPECT_EQ(options.mu_f, 0.7);
   EXPECT_EQ(options.mu_h, 0.3);
   EXPECT_EQ(options.filter_margin, 1e-4);
-  EXPECT_EQ(options.initial_lambda, 0.5);
+  EXPECT_EQ(options.initial_lambda, 0.1);
   EXPECT_EQ(options.initial_lambda_h, 2.0);
   EXPECT_EQ(options.lambda_h_decrease, 0.9);
   EXPECT_EQ(options.restoration_grid_size, 21);
-  EXPECT_FALSE(options.half_h_in_step);
+  EXPECT_TRUE(options.half_h_in_step);
+  EXPECT_EQ(options.final_irls_iterations, 10);
   EXPECT_EQ(options.scale_handling, ScaleHandling::kEliminated);
 }
 
@@ -35,6 +36,15 @@ TEST(Options, ReferencePresetUsesTheAuthorsConventions) {
   EXPECT_TRUE(options.IsValid(nullptr));
   EXPECT_EQ(options.initial_lambda, 0.1);
   EXPECT_TRUE(options.half_h_in_step);
+  EXPECT_EQ(options.final_irls_iterations, 0);
+}
+
+TEST(Options, PaperPresetIsThePaperAsWritten) {
+  const Options options = Options::Paper();
+  EXPECT_TRUE(options.IsValid(nullptr));
+  EXPECT_EQ(options.initial_lambda, 0.5);
+  EXPECT_FALSE(options.half_h_in_step);
+  EXPECT_EQ(options.final_irls_iterations, 0);
 }
 
 struct InvalidCase {
@@ -70,6 +80,8 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{"lambda_increase", [](Options* o) { o->lambda_increase = 1; }, "= 1"},
         InvalidCase{"initial_lambda_h", [](Options* o) { o->initial_lambda_h = -1; }, "-1"},
         InvalidCase{"lambda_h_decrease", [](Options* o) { o->lambda_h_decrease = 2; }, "2"},
+        InvalidCase{"final_irls_iterations", [](Options* o) { o->final_irls_iterations = -2; }, "-2"},
+        InvalidCase{"relative_damping_floor", [](Options* o) { o->relative_damping_floor = 2; }, "2"},
         InvalidCase{"restoration_grid_size", [](Options* o) { o->restoration_grid_size = 1; }, "1"},
         InvalidCase{"restoration_max_gamma", [](Options* o) { o->restoration_max_gamma = 3; }, "3"},
         InvalidCase{"constraint_tolerance", [](Options* o) { o->constraint_tolerance = -1; }, "-1"},

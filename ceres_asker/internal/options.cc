@@ -60,10 +60,19 @@ bool StringToMethod(const std::string& name, Method* method) {
 // a plain ceres::Solve on the same problem would.
 Options::Options() = default;
 
+Options Options::Paper() {
+  Options options;
+  options.initial_lambda = 0.5;
+  options.half_h_in_step = false;
+  options.final_irls_iterations = 0;
+  return options;
+}
+
 Options Options::Reference() {
   Options options;
   options.initial_lambda = 0.1;
   options.half_h_in_step = true;
+  options.final_irls_iterations = 0;
   return options;
 }
 
