@@ -1,1 +1,11 @@
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "ceres_asker: Google Benchmark not found, benchmarks are not built "
+                 "(Debian: apt-get install libbenchmark-dev)")
+  return()
+endif()
 
+add_executable(iteration_cost_benchmark iteration_cost_benchmark.cc)
+target_link_libraries(iteration_cost_benchmark PRIVATE
+  ceres_asker::ceres_asker ceres_asker_bal benchmark::benchmark)
+target_include_directories(iteration_cost_benchmark PRIVATE ${PROJECT_SOURCE_DIR})

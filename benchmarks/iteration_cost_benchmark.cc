@@ -1,0 +1,179 @@
+// Cost of an ASKER iteration against a plain Ceres LM iteration, side by
+// side in one process: the same problem, linear solver (SPARSE_SCHUR,
+// points eliminated), threads and number of iterations.
+//
+//   iteration_cost_benchmark [--bal_dir=../shared/data/bal] [--iterations=100]
+//                            [google benchmark flags, e.g.
+//                             --benchmark_repetitions=3]
+//
+// Prints Google Benchmark's table (time per Solve, counter s_per_iter) and
+// then, per problem and thread count, the median seconds per iteration of
+// each method and the ratio ASKER / Ceres.
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "benchmark/benchmark.h"
+#include "ceres/ceres.h"
+#include "ceres_asker/ceres_asker.h"
+#include "examples/bal/bal_problem.h"
+#include "examples/bal/camera_models.h"
+#include "examples/bal/synthetic_scene.h"
+
+namespace {
+
+using ceres_asker::bal::BalProblem;
+using ceres_asker::bal::CameraModel;
+
+int g_iterations = 100;
+
+struct Instance {
+  std::string name;
+  BalProblem initial;
+};
+
+std::vector<Instance>& Instances() {
+  static std::vector<Instance> instances;
+  return instances;
+}
+
+// Builds the robust BA problem over *bal and the options both methods use.
+void Setup(BalProblem* bal, const ceres::LossFunction* loss, int threads,
+           ceres::Problem* problem, ceres::Solver::Options* options) {
+  ceres_asker::bal::BuildProblem(CameraModel::kSsba, bal, loss, problem);
+  options->linear_solver_type = ceres::SPARSE_SCHUR;
+  options->num_threads = threads;
+  options->max_num_iterations = g_iterations;
+  options->function_tolerance = 0.0;
+  options->gradient_tolerance = 0.0;
+  options->parameter_tolerance = 0.0;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (int j = 0; j < bal->num_points(); ++j) {
+    ordering->AddElementToGroup(bal->mutable_point(j), 0);
+  }
+  for (int i = 0; i < bal->num_cameras(); ++i) {
+    ordering->AddElementToGroup(bal->mutable_camera(i), 1);
+  }
+  options->linear_solver_ordering = ordering;
+}
+
+void RunSolve(benchmark::State& state, const Instance& instance, bool asker,
+              int threads) {
+  ceres_asker::SmoothTruncatedLoss loss(1.0);
+  int iterations = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    BalProblem bal = instance.initial;
+    ceres::Problem::Options problem_options;
+    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    ceres::Solver::Options options;
+    Setup(&bal, &loss, threads, &problem, &options);
+    state.ResumeTiming();
+    if (asker) {
+      ceres_asker::Options asker_options;
+      asker_options.solver_options = options;
+      asker_options.max_num_iterations = g_iterations;
+      asker_options.function_tolerance = 0.0;
+      ceres_asker::Summary summary;
+      ceres_asker::Solve(asker_options, &problem, &summary);
+      iterations = static_cast<int>(summary.iterations.size()) - 1;
+    } else {
+      ceres::Solver::Summary summary;
+      ceres::Solve(options, &problem, &summary);
+      iterations = static_cast<int>(summary.iterations.size()) - 1;
+    }
+  }
+  state.counters["iterations"] = iterations;
+  state.counters["s_per_iter"] = benchmark::Counter(
+      static_cast<double>(iterations),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// Collects the median of every run to print the ratios at the end.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      const bool aggregate = run.run_type == Run::RT_Aggregate;
+      if (aggregate && run.aggregate_name != "median") continue;
+      const auto it = run.counters.find("s_per_iter");
+      if (it == run.counters.end()) continue;
+      std::string name = run.run_name.function_name;
+      seconds_per_iteration_[name] = it->second.value;
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf("\n%-40s %14s %14s %8s\n", "problem/threads", "ceres s/iter",
+                "asker s/iter", "ratio");
+    for (const auto& [name, ceres_value] : seconds_per_iteration_) {
+      if (name.rfind("ceres/", 0) != 0) continue;
+      const std::string key = name.substr(6);
+      const auto asker = seconds_per_iteration_.find("asker/" + key);
+      if (asker == seconds_per_iteration_.end()) continue;
+      std::printf("%-40s %14.5f %14.5f %8.3f\n", key.c_str(), ceres_value,
+                  asker->second, asker->second / ceres_value);
+    }
+  }
+
+ private:
+  std::map<std::string, double> seconds_per_iteration_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bal_dir = "../shared/data/bal";
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--bal_dir=", 0) == 0) {
+      bal_dir = arg.substr(10);
+    } else if (arg.rfind("--iterations=", 0) == 0) {
+      g_iterations = std::stoi(arg.substr(13));
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  int rest_argc = static_cast<int>(rest.size());
+  benchmark::Initialize(&rest_argc, rest.data());
+
+  for (const auto& [name, file] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"ladybug-49", "/ladybug/problem-49-7776-pre.txt.bz2"},
+           {"trafalgar-21", "/trafalgar/problem-21-11315-pre.txt.bz2"},
+           {"trafalgar-39", "/trafalgar/problem-39-18060-pre.txt.bz2"}}) {
+    Instance instance{name, BalProblem()};
+    std::string error;
+    if (BalProblem::Load(bal_dir + file, &instance.initial, &error)) {
+      Instances().push_back(std::move(instance));
+    } else {
+      std::fprintf(stderr, "skipping %s: %s\n", name.c_str(), error.c_str());
+    }
+  }
+  ceres_asker::bal::SyntheticSceneOptions scene;
+  scene.num_cameras = 20;
+  scene.num_points = 2000;
+  Instances().push_back({"synthetic-20-2000", ceres_asker::bal::MakeSyntheticScene(scene, nullptr)});
+
+  for (const Instance& instance : Instances()) {
+    for (int threads : {1, 2}) {
+      for (bool asker : {false, true}) {
+        const std::string name = std::string(asker ? "asker/" : "ceres/") +
+                                 instance.name + "/threads:" + std::to_string(threads);
+        benchmark::RegisterBenchmark(name.c_str(), [&instance, asker, threads](
+                                                       benchmark::State& s) {
+          RunSolve(s, instance, asker, threads);
+        })->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+      }
+    }
+  }
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
