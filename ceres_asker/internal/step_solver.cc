@@ -341,6 +341,13 @@ void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
 
 void StepSolver::RunSolve() {
   ceres::Solve(options_, shadow_.get(), &ceres_summary_);
+  VLOG(1) << "persistent Solve ended after " << ceres_summary_.iterations.size()
+          << " iterations: preprocessor "
+          << ceres_summary_.preprocessor_time_in_seconds << " s, linear solver "
+          << ceres_summary_.linear_solver_time_in_seconds << " s, residuals "
+          << ceres_summary_.residual_evaluation_time_in_seconds
+          << " s, jacobians " << ceres_summary_.jacobian_evaluation_time_in_seconds
+          << " s, total " << ceres_summary_.total_time_in_seconds << " s";
   std::lock_guard<std::mutex> lock(mutex_);
   if (phase_ != Phase::kNoStep) phase_ = Phase::kEnded;
   changed_.notify_all();
