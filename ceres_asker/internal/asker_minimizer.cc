@@ -13,7 +13,7 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
-class AskerMinimizer final : public Minimizer {
+class AskerMinimizer final : public Minimizer, public BlockModeler {
  public:
   AskerMinimizer(const Options& options, ceres::Problem* problem,
                  Summary* summary)
@@ -33,6 +33,32 @@ class AskerMinimizer final : public Minimizer {
       restoration_.losses[k] =
           data_.residual_blocks()[data_.robust_blocks()[k]].loss_function;
     }
+    step_solver_.SetModeler(this);
+  }
+
+  // The cooperative step's coefficients of block i (eq. 13 with the IRLS
+  // majoriser of eq. 20–24), asker-method.md §4, at the current s, λ, λ_h.
+  BlockModel Model(int i, double r2) const override {
+    const ResidualBlock& b = data_.residual_blocks()[i];
+    const double sqrt_mu_f = std::sqrt(options_.mu_f);
+    if (b.robust_index < 0) return BlockModel{sqrt_mu_f, 0.0, sqrt_mu_f, 0.0};
+    const double s = scales_[b.robust_index];
+    const double sigma = 1.0 + s * s;
+    double rho[3];
+    b.loss_function->Evaluate(r2 / (sigma * sigma), rho);
+    const double omega = std::max(0.0, rho[1]);
+    const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
+    // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
+    const double b_coef = -2.0 * s / sigma * alpha;
+    if (step_solver_.explicit_scales()) {
+      return BlockModel{alpha, 0.0, alpha, b_coef};
+    }
+    const double c = model_c_;
+    const double d = b_coef * b_coef * r2 + c;
+    const double beta = 1.0 - std::sqrt(c / d);
+    const double epsilon =
+        alpha * ((1.0 - beta) + 2.0 * kappa_ * s * s / (sigma * std::sqrt(c * d)));
+    return BlockModel{alpha, beta, epsilon, 0.0};
   }
 
  private:
@@ -63,42 +89,18 @@ class AskerMinimizer final : public Minimizer {
     *h = hsum;
   }
 
-  // Per-block coefficients of the cooperative step (eq. 13 with the IRLS
-  // majoriser of eq. 20–24), asker-method.md §4.
+  // Sets the cooperative step's model for λ, λ_h: block by block here, or
+  // inside Ceres' linearisation when the step solver is fused.
   void SetCooperativeModel(double lambda, double lambda_h) {
     const double c_h = ScaleCurvature(lambda_h);
-    const double c = c_h + lambda;
-    const double sqrt_mu_f = std::sqrt(options_.mu_f);
-    const bool explicit_scales = step_solver_.explicit_scales();
-    std::vector<BlockModel>& models = step_solver_.models();
-    for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
-      const ResidualBlock& b = data_.residual_blocks()[i];
-      BlockModel& m = models[i];
-      if (b.robust_index < 0) {
-        m = BlockModel{sqrt_mu_f, 0.0, sqrt_mu_f, 0.0};
-        continue;
+    model_c_ = c_h + lambda;
+    if (!step_solver_.fused()) {
+      std::vector<BlockModel>& models = step_solver_.models();
+      for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+        models[i] = Model(static_cast<int>(i), data_.squared_norm(i));
       }
-      const double s = scales_[b.robust_index];
-      const double sigma = 1.0 + s * s;
-      const double r2 = data_.squared_norm(static_cast<int>(i));
-      double rho[3];
-      b.loss_function->Evaluate(r2 / (sigma * sigma), rho);
-      const double omega = std::max(0.0, rho[1]);
-      const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
-      // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
-      const double b_coef = -2.0 * s / sigma * alpha;
-      if (explicit_scales) {
-        m = BlockModel{alpha, 0.0, alpha, b_coef};
-        continue;
-      }
-      const double bb = b_coef * b_coef * r2;
-      const double d = bb + c;
-      const double beta = 1.0 - std::sqrt(c / d);
-      const double epsilon =
-          alpha * ((1.0 - beta) + 2.0 * kappa_ * s * s / (sigma * std::sqrt(c * d)));
-      m = BlockModel{alpha, beta, epsilon, 0.0};
     }
-    if (explicit_scales) {
+    if (step_solver_.explicit_scales()) {
       const double sqrt_q = std::sqrt(c_h);
       for (int k = 0; k < data_.num_robust(); ++k) {
         step_solver_.scale_prior_sqrt_curvature()[k] = sqrt_q;
@@ -261,7 +263,11 @@ class AskerMinimizer final : public Minimizer {
         lambda = std::max(lambda / options_.lambda_decrease, options_.min_lambda);
         lambda_h *= options_.lambda_h_decrease;
         step_solver_.Accept();
-        if (!Linearize()) return;  // a finite trial that fails with Jacobians
+        if (step_solver_.fused()) {
+          data_.AdoptTrialResiduals();  // Ceres linearises here next
+        } else if (!Linearize()) {
+          return;  // a finite trial that fails with Jacobians
+        }
         current_cost_ = data_.Cost(data_.squared_norms());
         data_.SaveState(&state_);
       } else {
@@ -302,6 +308,7 @@ class AskerMinimizer final : public Minimizer {
 
   Filter filter_;
   double kappa_ = 0.0;
+  double model_c_ = 0.0;  // c_h + λ of the current model
   std::vector<double> scales_;
   std::vector<double> trial_scales_;
   RestorationInput restoration_;

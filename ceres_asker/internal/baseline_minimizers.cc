@@ -13,7 +13,7 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
-class IrlsFamilyMinimizer final : public Minimizer {
+class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
  public:
   IrlsFamilyMinimizer(const Options& options, ceres::Problem* problem,
                       Summary* summary)
@@ -22,7 +22,21 @@ class IrlsFamilyMinimizer final : public Minimizer {
         true_weights_(data_.residual_blocks().size(), 1.0),
         level_weights_(data_.residual_blocks().size(), 1.0),
         g0_(data_.tangent_size(), 0.0),
-        g1_(data_.tangent_size(), 0.0) {}
+        g1_(data_.tangent_size(), 0.0) {
+    // LM-MOO's weights need global gradient norms: it linearises itself.
+    if (options.method != Method::kLmMoo) step_solver_.SetModeler(this);
+  }
+
+  // IRLS / GNC: √ρ_k'(‖r‖²) at the current level (1 for plain blocks).
+  BlockModel Model(int i, double r2) const override {
+    const ResidualBlock& b = data_.residual_blocks()[i];
+    if (b.loss_function == nullptr) return BlockModel{1.0, 0.0, 1.0, 0.0};
+    const double eta2 = std::ldexp(1.0, 2 * model_level_);
+    double rho[3];
+    b.loss_function->Evaluate(r2 / eta2, rho);
+    const double a = std::sqrt(std::max(0.0, rho[1]));
+    return BlockModel{a, 0.0, a, 0.0};
+  }
 
  private:
   // η_k² ρ(‖r‖²/η_k²) summed, for η = 2^level (level 0 is the problem's
@@ -112,23 +126,26 @@ class IrlsFamilyMinimizer final : public Minimizer {
         lambda = options_.irls_initial_lambda;
         current = LevelCost(data_.squared_norms(), level);
       }
+      model_level_ = method == Method::kGnc ? level : 0;
       if (method == Method::kLmMoo) {
         while (level > 0 && MooWeights(level) < options_.moo_cosine_threshold) {
           --level;
         }
         if (level == 0) LevelWeights(0, &weights_);
-      } else {
-        LevelWeights(method == Method::kGnc ? level : 0, &weights_);
+      } else if (!step_solver_.fused()) {
+        LevelWeights(model_level_, &weights_);
       }
       ++iterations_at_level;
 
       IterationRecord record;
       record.iteration = t;
       record.level = level;
-      std::vector<BlockModel>& models = step_solver_.models();
-      for (size_t i = 0; i < models.size(); ++i) {
-        const double a = std::sqrt(weights_[i]);
-        models[i] = BlockModel{a, 0.0, a, 0.0};
+      if (!step_solver_.fused()) {
+        std::vector<BlockModel>& models = step_solver_.models();
+        for (size_t i = 0; i < models.size(); ++i) {
+          const double a = std::sqrt(weights_[i]);
+          models[i] = BlockModel{a, 0.0, a, 0.0};
+        }
       }
       std::string message;
       StepStatus status = StepStatus::kLinearSolverFailure;
@@ -160,7 +177,11 @@ class IrlsFamilyMinimizer final : public Minimizer {
         record.step_kind = StepKind::kIrls;
         record.step_is_accepted = true;
         step_solver_.Accept();
-        if (!Linearize()) return;
+        if (step_solver_.fused()) {
+          data_.AdoptTrialResiduals();  // Ceres linearises here next
+        } else if (!Linearize()) {
+          return;
+        }
         data_.SaveState(&state_);
         current = trial;
         current_cost_ = data_.Cost(data_.squared_norms());
@@ -210,6 +231,7 @@ class IrlsFamilyMinimizer final : public Minimizer {
   // Past this damping a step is a rounding error: the method has converged.
   static constexpr double kMaxLambda = 1e16;
 
+  int model_level_ = 0;  // the level Model() weighs for
   std::vector<double> weights_;
   std::vector<double> true_weights_;
   std::vector<double> level_weights_;

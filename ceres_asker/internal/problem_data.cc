@@ -128,17 +128,27 @@ bool ProblemData::Evaluate(bool with_jacobians, std::string* error) {
       return false;
     }
   }
-  if (with_jacobians) {
-    for (const ParameterBlock& p : parameters_) {
-      if (p.constant || p.manifold == nullptr) continue;
-      if (!p.manifold->PlusJacobian(
-              p.values, plus_jacobians_.data() + p.plus_jacobian_offset)) {
-        if (error != nullptr) *error = "Manifold::PlusJacobian failed";
-        return false;
-      }
+  if (with_jacobians && !ComputePlusJacobians()) {
+    if (error != nullptr) *error = "Manifold::PlusJacobian failed";
+    return false;
+  }
+  return true;
+}
+
+bool ProblemData::ComputePlusJacobians() {
+  for (const ParameterBlock& p : parameters_) {
+    if (p.constant || p.manifold == nullptr) continue;
+    if (!p.manifold->PlusJacobian(
+            p.values, plus_jacobians_.data() + p.plus_jacobian_offset)) {
+      return false;
     }
   }
   return true;
+}
+
+void ProblemData::AdoptTrialResiduals() {
+  residuals_ = trial_residuals_;
+  squared_norms_ = trial_squared_norms_;
 }
 
 void ProblemData::SaveState(std::vector<double>* state) const {

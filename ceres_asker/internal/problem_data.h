@@ -65,6 +65,17 @@ class ProblemData {
   const double* residuals(int block) const {
     return residuals_.data() + blocks_[block].residual_offset;
   }
+  // For a linearisation computed elsewhere (the step solver's fused
+  // evaluation): the block's slots in the linearisation buffers.
+  double* mutable_residuals(int block) {
+    return residuals_.data() + blocks_[block].residual_offset;
+  }
+  double* mutable_squared_norm(int block) { return &squared_norms_[block]; }
+  // Copies the last trial's residuals and norms into the linearisation
+  // buffers (the Jacobians are left alone).
+  void AdoptTrialResiduals();
+  // Plus-Jacobians of the manifold blocks at the current values.
+  bool ComputePlusJacobians();
   const double* jacobian(int block, int k) const {
     return blocks_[block].jacobian_pointers[k];
   }

@@ -40,76 +40,92 @@ void JacobianTimesDelta(const ProblemData& data, int block,
 }
 
 // The linear model of one residual block (see step_solver.h). Its parameter
-// blocks are the user's, plus the block's scale with explicit scales.
+// blocks are the user's, plus the block's scale with explicit scales. It
+// keeps direct pointers to its slots in the ProblemData buffers: this is
+// called once per block and evaluation, so lookups matter.
 class LinearModelCost final : public ceres::CostFunction {
  public:
   LinearModelCost(const StepSolver* solver, int block, bool with_scale)
       : solver_(solver), block_(block), with_scale_(with_scale) {
-    const ResidualBlock& b = solver->data().residual_blocks()[block];
+    ProblemData* data = solver->mutable_data();
+    const ResidualBlock& b = data->residual_blocks()[block];
+    user_cost_ = b.cost_function;
+    num_user_blocks_ = static_cast<int>(b.parameter_blocks.size());
+    r_ = data->mutable_residuals(block);
+    r2_ = data->mutable_squared_norm(block);
+    raw_jacobians_ = b.jacobian_pointers.data();
+    robust_index_ = b.robust_index;
     set_num_residuals(b.num_residuals);
-    *mutable_parameter_block_sizes() =
-        b.cost_function->parameter_block_sizes();
+    *mutable_parameter_block_sizes() = user_cost_->parameter_block_sizes();
     if (with_scale) mutable_parameter_block_sizes()->push_back(1);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const ProblemData& data = solver_->data();
-    const ResidualBlock& b = data.residual_blocks()[block_];
-    const BlockModel& m = solver_->model(block_);
-    const double* r = data.residuals(block_);
-    const double r2 = data.squared_norm(block_);
-    const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
-    const int p = b.num_residuals;
-
+    const int p = num_residuals();
     if (solver_->persistent()) {
       // Jacobians are only asked for at the linearisation point, where the
       // model is ε r; a trial's cost only tells Ceres the method's decision.
-      const StepSolver::Phase phase = solver_->phase();
-      if (jacobians == nullptr && phase == StepSolver::Phase::kRejected) {
+      if (jacobians == nullptr) {
+        const StepSolver::Phase phase = solver_->phase();
+        if (phase == StepSolver::Phase::kRejected) return false;
+        if (phase == StepSolver::Phase::kAccepted) {
+          std::fill(residuals, residuals + p, 0.0);
+          return true;
+        }
+      } else if (solver_->fused() && !Linearize(parameters)) {
         return false;
       }
-      if (jacobians == nullptr && phase == StepSolver::Phase::kAccepted) {
-        std::fill(residuals, residuals + p, 0.0);
-        return true;
-      }
-      std::fill(residuals, residuals + p, 0.0);
-    } else {
-      JacobianTimesDelta(data, block_, solver_->ambient_delta(), residuals);
     }
-    double dot = 0.0;
-    for (int k = 0; k < p; ++k) dot += r[k] * residuals[k];
+    const BlockModel& m = solver_->model(block_);
+    const double* r = r_;
+    const double r2 = *r2_;
+    const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
+
     double scale_term = 0.0;
-    if (with_scale_) {
-      const double ds =
-          parameters[b.parameter_blocks.size()][0] -
-          solver_->scale_origin(b.robust_index);
-      scale_term = m.scale_coefficient * ds;
-    }
-    for (int k = 0; k < p; ++k) {
-      residuals[k] = (m.epsilon + scale_term) * r[k] +
-                     m.alpha * (residuals[k] - beta_over_r2 * r[k] * dot);
+    if (solver_->persistent()) {
+      for (int k = 0; k < p; ++k) residuals[k] = m.epsilon * r[k];
+    } else {
+      JacobianTimesDelta(solver_->data(), block_, solver_->ambient_delta(),
+                         residuals);
+      double dot = 0.0;
+      for (int k = 0; k < p; ++k) dot += r[k] * residuals[k];
+      if (with_scale_) {
+        const double ds = parameters[num_user_blocks_][0] -
+                          solver_->scale_origin(robust_index_);
+        scale_term = m.scale_coefficient * ds;
+      }
+      for (int k = 0; k < p; ++k) {
+        residuals[k] = (m.epsilon + scale_term) * r[k] +
+                       m.alpha * (residuals[k] - beta_over_r2 * r[k] * dot);
+      }
     }
     if (jacobians == nullptr) return true;
-    for (size_t j = 0; j < b.parameter_blocks.size(); ++j) {
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    for (int j = 0; j < num_user_blocks_; ++j) {
       if (jacobians[j] == nullptr) continue;
-      const double* J = b.jacobian_pointers[j];
-      const int n = data.parameters()[b.parameter_blocks[j]].size;
+      const double* J = raw_jacobians_[j];
+      const int n = sizes[j];
       double* out = jacobians[j];
       if (J == nullptr) {  // constant in the user's problem
         std::fill(out, out + p * n, 0.0);
         continue;
       }
+      if (beta_over_r2 == 0.0) {
+        for (int e = 0; e < p * n; ++e) out[e] = m.alpha * J[e];
+        continue;
+      }
       for (int c = 0; c < n; ++c) {
         double rj = 0.0;
         for (int k = 0; k < p; ++k) rj += r[k] * J[k * n + c];
+        const double g = beta_over_r2 * rj;
         for (int k = 0; k < p; ++k) {
-          out[k * n + c] = m.alpha * (J[k * n + c] - beta_over_r2 * r[k] * rj);
+          out[k * n + c] = m.alpha * (J[k * n + c] - g * r[k]);
         }
       }
     }
     if (with_scale_) {
-      double* out = jacobians[b.parameter_blocks.size()];
+      double* out = jacobians[num_user_blocks_];
       if (out != nullptr) {
         for (int k = 0; k < p; ++k) out[k] = m.scale_coefficient * r[k];
       }
@@ -118,9 +134,38 @@ class LinearModelCost final : public ceres::CostFunction {
   }
 
  private:
+  // Fused linearisation: the user's residuals and Jacobians into the
+  // ProblemData slots, then the block's model.
+  bool Linearize(double const* const* parameters) const {
+    if (!user_cost_->Evaluate(parameters, r_, const_cast<double**>(raw_jacobians_))) {
+      return false;
+    }
+    const int p = num_residuals();
+    double sq = 0.0;
+    for (int k = 0; k < p; ++k) sq += r_[k] * r_[k];
+    if (!std::isfinite(sq)) return false;
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    for (int j = 0; j < num_user_blocks_; ++j) {
+      const double* J = raw_jacobians_[j];
+      if (J == nullptr) continue;
+      for (int e = 0; e < p * sizes[j]; ++e) {
+        if (!std::isfinite(J[e])) return false;
+      }
+    }
+    *r2_ = sq;
+    *solver_->mutable_model(block_) = solver_->modeler()->Model(block_, sq);
+    return true;
+  }
+
   const StepSolver* solver_;
   int block_;
   bool with_scale_;
+  const ceres::CostFunction* user_cost_ = nullptr;
+  int num_user_blocks_ = 0;
+  double* r_ = nullptr;
+  double* r2_ = nullptr;
+  double* const* raw_jacobians_ = nullptr;
+  int robust_index_ = -1;
 };
 
 // ½(√q (s − s⁰) + g)²: the quadratic model of μ_h h in one scale.
@@ -329,6 +374,7 @@ void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
     // A linearisation: at the start, or at a trial the method kept.
     if (phase_ == Phase::kAccepted) ++offset_level_;
     phase_ = Phase::kSolving;
+    if (modeler_ != nullptr) data_->ComputePlusJacobians();
     return;
   }
   if (phase_ != Phase::kSolving) return;  // e.g. Ceres' own final evaluation

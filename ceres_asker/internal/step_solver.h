@@ -72,6 +72,17 @@ struct BlockModel {
   double scale_coefficient = 0.0;
 };
 
+// Computes one block's model from its squared residual norm at the
+// linearisation point. A method whose per-block coefficients depend only on
+// the block itself provides one, and the step solver then evaluates the
+// user's cost functions inside Ceres' own (parallel) Jacobian evaluation
+// instead of in a separate pass: see StepSolver::SetModeler.
+class BlockModeler {
+ public:
+  virtual ~BlockModeler() = default;
+  virtual BlockModel Model(int block, double squared_norm) const = 0;
+};
+
 enum class StepStatus {
   kSuccess,
   // Ceres could not compute a step (e.g. the factorisation failed).
@@ -97,6 +108,18 @@ class StepSolver : public ceres::EvaluationCallback {
   std::vector<double>& scale_prior_sqrt_curvature() { return prior_sqrt_q_; }
   std::vector<double>& scale_prior_offset() { return prior_g_; }
   bool explicit_scales() const { return explicit_scales_; }
+  // With a modeler (persistent Solve only; not owned), Ceres' linearisation
+  // evaluates the user's cost function of each block, stores its residuals
+  // and Jacobians in the ProblemData's linearisation buffers and its model
+  // in models(): the method must then not linearise itself after Accept()
+  // (ProblemData::AdoptTrialResiduals() gives it the new point's residuals).
+  void SetModeler(const BlockModeler* modeler) {
+    modeler_ = persistent_ ? modeler : nullptr;
+  }
+  bool fused() const { return modeler_ != nullptr; }
+  const BlockModeler* modeler() const { return modeler_; }
+  ProblemData* mutable_data() const { return data_; }
+
   // Explicit scales: the current s, per robust block (the model's origin).
   void SetScales(const std::vector<double>& scales) { scale_origin_ = scales; }
 
@@ -153,6 +176,9 @@ class StepSolver : public ceres::EvaluationCallback {
   const ProblemData& data() const { return *data_; }
   const double* ambient_delta() const { return ambient_delta_.data(); }
   const BlockModel& model(int block) const { return models_[block]; }
+  BlockModel* mutable_model(int block) const {
+    return const_cast<BlockModel*>(&models_[block]);
+  }
   double scale_origin(int robust) const { return scale_origin_[robust]; }
 
  private:
@@ -184,6 +210,7 @@ class StepSolver : public ceres::EvaluationCallback {
 
   // Persistent Solve (eliminated scales).
   bool persistent_ = false;
+  const BlockModeler* modeler_ = nullptr;
   double solve_lambda_ = 0.0;  // λ of the Solve in progress
   std::unique_ptr<Steering> steering_;
   std::atomic<Phase> phase_{Phase::kIdle};
