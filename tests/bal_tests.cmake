@@ -7,3 +7,4 @@ ceres_asker_add_test(camera_models_test camera_models_test.cc
   LIBS ceres_asker_bal GTest::gmock)
 ceres_asker_add_test(synthetic_scene_test synthetic_scene_test.cc
   LIBS ceres_asker_bal GTest::gmock)
+ceres_asker_add_test(bundle_adjustment_test bundle_adjustment_test.cc LIBS ceres_asker_ba_runner)
