@@ -371,10 +371,14 @@ void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
   VLOG(2) << "PrepareForEvaluation jacobians " << evaluate_jacobians
           << " phase " << static_cast<int>(phase_.load());
   if (evaluate_jacobians) {
-    // A linearisation: at the start, or at a trial the method kept.
-    if (phase_ == Phase::kAccepted) ++offset_level_;
-    phase_ = Phase::kSolving;
-    if (modeler_ != nullptr) data_->ComputePlusJacobians();
+    // A linearisation: at the start, or at a trial the method kept. (Other
+    // Jacobian evaluations, e.g. of a projected line search on a refused
+    // trial, change nothing.)
+    if (phase_ == Phase::kAccepted || phase_ == Phase::kStarting) {
+      if (phase_ == Phase::kAccepted) ++offset_level_;
+      phase_ = Phase::kSolving;
+      if (modeler_ != nullptr) data_->ComputePlusJacobians();
+    }
     return;
   }
   if (phase_ != Phase::kSolving) return;  // e.g. Ceres' own final evaluation
