@@ -1,5 +1,6 @@
-// Options for ceres_asker::Solve: the method, the paper's constants and the
-// ceres::Solver::Options used for the linear algebra of every step.
+/// \file
+/// Options for ceres_asker::Solve: the method, the paper's constants and the
+/// ceres::Solver::Options used for the linear algebra of every step.
 #ifndef CERES_ASKER_OPTIONS_H_
 #define CERES_ASKER_OPTIONS_H_
 
@@ -12,46 +13,46 @@ namespace ceres_asker {
 
 struct IterationRecord;
 
-// Which robust estimator Solve runs. All of them run on the same machinery
-// (the same linear solver, threads and per-iteration trace), so comparing them
-// compares the methods and nothing else.
+/// Which robust estimator Solve runs. All of them run on the same machinery
+/// (the same linear solver, threads and per-iteration trace), so comparing them
+/// compares the methods and nothing else.
 enum class Method {
-  // Adaptive Scaling of KERnels, the graduated filter method of Le & Zach,
-  // "A Graduated Filter Method for Large Scale Robust Estimation", CVPR 2020.
+  /// Adaptive Scaling of KERnels, the graduated filter method of Le & Zach,
+  /// "A Graduated Filter Method for Large Scale Robust Estimation", CVPR 2020.
   kAsker,
-  // Iteratively re-weighted least squares with Levenberg–Marquardt damping;
-  // a step is kept only if the robust cost Ψ decreases.
+  /// Iteratively re-weighted least squares with Levenberg–Marquardt damping;
+  /// a step is kept only if the robust cost Ψ decreases.
   kIrls,
-  // Graduated non-convexity: IRLS on the kernels η_k² ψ(t/η_k), η_k = 2^k,
-  // for k = gnc_levels − 1, …, 0 (Zach & Bourmaud, ECCV 2018).
+  /// Graduated non-convexity: IRLS on the kernels η_k² ψ(t/η_k), η_k = 2^k,
+  /// for k = gnc_levels − 1, …, 0 (Zach & Bourmaud, ECCV 2018).
   kGnc,
-  // LM-MOO (Zach & Bourmaud, ICCV 2019): at each GNC level the gradients of
-  // the true and the smoothed cost are combined as in multi-objective
-  // optimisation; a step is kept only if Ψ decreases.
+  /// LM-MOO (Zach & Bourmaud, ICCV 2019): at each GNC level the gradients of
+  /// the true and the smoothed cost are combined as in multi-objective
+  /// optimisation; a step is kept only if Ψ decreases.
   kLmMoo,
-  // Plain ceres::Solve with the problem's own losses: what Ceres users run.
+  /// Plain ceres::Solve with the problem's own losses: what Ceres users run.
   kCeres,
 };
 
-// How the per-residual scales s_i enter the linear system of a cooperative
-// step (asker-method.md §4).
+/// How the per-residual scales s_i enter the linear system of a cooperative
+/// step (asker-method.md §4).
 enum class ScaleHandling {
-  // s is eliminated in closed form, block by block; Ceres solves a system
-  // with exactly the structure of the user's problem. The default.
+  /// s is eliminated in closed form, block by block; Ceres solves a system
+  /// with exactly the structure of the user's problem. The default.
   kEliminated,
-  // Each s_i is a real 1-dimensional Ceres parameter block. Mathematically
-  // the same step; kept as the reference the eliminated path is tested
-  // against. Much slower with Schur solvers.
+  /// Each s_i is a real 1-dimensional Ceres parameter block. Mathematically
+  /// the same step; kept as the reference the eliminated path is tested
+  /// against. Much slower with Schur solvers.
   kExplicitBlocks,
 };
 
 const char* MethodToString(Method method);
-// Accepts "asker", "irls", "gnc", "moo" (or "lm_moo"), "ceres".
+/// Accepts "asker", "irls", "gnc", "moo" (or "lm_moo"), "ceres".
 bool StringToMethod(const std::string& name, Method* method);
 
-// Called once per outer iteration, after the iteration's record is complete.
-// Returning ceres::SOLVER_ABORT or ceres::SOLVER_TERMINATE_SUCCESSFULLY stops
-// the run; the best iterate seen is left in the problem either way.
+/// Called once per outer iteration, after the iteration's record is complete.
+/// Returning ceres::SOLVER_ABORT or ceres::SOLVER_TERMINATE_SUCCESSFULLY stops
+/// the run; the best iterate seen is left in the problem either way.
 class IterationCallback {
  public:
   virtual ~IterationCallback() = default;
@@ -60,142 +61,142 @@ class IterationCallback {
 };
 
 struct Options {
-  // The defaults are the paper's constants with the formulation that
-  // measured best (README, "Which formulation"): the reference code's ½h in
-  // the cooperative step and initial λ 0.1, plus final_irls_iterations = 10.
-  // On the three BAL instances of asker-method.md §9 they end at or below
-  // the reference implementation's Ψ; the paper's own text (Paper()) ends
-  // about 1 % above it.
+  /// The defaults are the paper's constants with the formulation that
+  /// measured best (README, "Which formulation"): the reference code's ½h in
+  /// the cooperative step and initial λ 0.1, plus final_irls_iterations = 10.
+  /// On the three BAL instances of asker-method.md §9 they end at or below
+  /// the reference implementation's Ψ; the paper's own text (Paper()) ends
+  /// about 1 % above it.
   Options();
 
-  // The paper as written (supplement §10–13): h in the step (g_h = 2s,
-  // H_h = 2(1 + λ_h)), initial λ 0.5, no final IRLS iterations.
+  /// The paper as written (supplement §10–13): h in the step (g_h = 2s,
+  /// H_h = 2(1 + λ_h)), initial λ 0.5, no final IRLS iterations.
   static Options Paper();
 
-  // The conventions of the authors' SSBA-based implementation, so that its
-  // published numbers can be regressed against (asker-method.md §4–5):
-  // initial λ 0.1, ½h in the cooperative step (g_h = s, the s diagonal gets
-  // μ_h + λ_h), no final IRLS iterations. Its latent bugs are not reproduced.
+  /// The conventions of the authors' SSBA-based implementation, so that its
+  /// published numbers can be regressed against (asker-method.md §4–5):
+  /// initial λ 0.1, ½h in the cooperative step (g_h = s, the s diagonal gets
+  /// μ_h + λ_h), no final IRLS iterations. Its latent bugs are not reproduced.
   static Options Reference();
 
-  // True if every field is usable. Otherwise *error (if not null) names the
-  // field, its value and the constraint it violates.
+  /// True if every field is usable. Otherwise *error (if not null) names the
+  /// field, its value and the constraint it violates.
   bool IsValid(std::string* error) const;
 
   Method method = Method::kAsker;
 
-  // Outer iterations: for ASKER one cooperative attempt each (a restoration
-  // does not count); for the baselines one linear solve each.
+  /// Outer iterations: for ASKER one cooperative attempt each (a restoration
+  /// does not count); for the baselines one linear solve each.
   int max_num_iterations = 100;
 
-  // Wall time limit. The best iterate seen so far is returned when it hits.
+  /// Wall time limit. The best iterate seen so far is returned when it hits.
   double max_solver_time_in_seconds = 1e9;
 
-  // --- ASKER (paper §5, supplement §10–13) ---------------------------------
+  /// --- ASKER (paper §5, supplement §10–13) ---------------------------------
 
-  // s_i starts here, i.e. σ_i = 1 + s_i² = 26: the kernels are widened so
-  // much that the problem is nearly convex. Supplement §11.2: s0 ≥ 3 works.
+  /// s_i starts here, i.e. σ_i = 1 + s_i² = 26: the kernels are widened so
+  /// much that the problem is nearly convex. Supplement §11.2: s0 ≥ 3 works.
   double initial_scale = 5.0;
 
-  // Weights of f and h in the cooperative step, eq. 12 (μ_f + μ_h = 1).
+  /// Weights of f and h in the cooperative step, eq. 12 (μ_f + μ_h = 1).
   double mu_f = 0.7;
   double mu_h = 0.3;
 
-  // Filter margin α (Alg. 1). Supplement §11.1: 1e-4 works best.
+  /// Filter margin α (Alg. 1). Supplement §11.1: 1e-4 works best.
   double filter_margin = 1e-4;
 
-  // Levenberg–Marquardt damping of the cooperative step (supplement Alg. 2):
-  // λ ← λ / lambda_decrease after an accepted step (never below min_lambda:
-  // bundle adjustment has a 7-dof gauge freedom and the undamped system is
-  // singular), reset to initial_lambda after a rejection, multiplied by
-  // lambda_increase after a failed linear solve.
+  /// Levenberg–Marquardt damping of the cooperative step (supplement Alg. 2):
+  /// λ ← λ / lambda_decrease after an accepted step (never below min_lambda:
+  /// bundle adjustment has a 7-dof gauge freedom and the undamped system is
+  /// singular), reset to initial_lambda after a rejection, multiplied by
+  /// lambda_increase after a failed linear solve.
   double initial_lambda = 0.1;
   double min_lambda = 1e-5;
   double lambda_decrease = 10.0;
   double lambda_increase = 10.0;
 
-  // Extra damping of the scale block, eq. 26: H_h = 2(1 + λ_h) I.
-  // λ_h ← lambda_h_decrease · λ_h after an accepted step, reset otherwise.
+  /// Extra damping of the scale block, eq. 26: H_h = 2(1 + λ_h) I.
+  /// λ_h ← lambda_h_decrease · λ_h after an accepted step, reset otherwise.
   double initial_lambda_h = 2.0;
   double lambda_h_decrease = 0.9;
 
-  // The reference code's ½h instead of the paper's h in the cooperative
-  // step. With it, s = 0 is an unstable point of the surrogate for some
-  // residuals and h never reaches 0 by itself (asker-method.md §4), but the
-  // scales fall more slowly, the graduation lasts longer and Ψ ends lower on
-  // every BAL instance measured (README); final_irls_iterations then takes
-  // the iterate to a minimum of Ψ itself.
+  /// The reference code's ½h instead of the paper's h in the cooperative
+  /// step. With it, s = 0 is an unstable point of the surrogate for some
+  /// residuals and h never reaches 0 by itself (asker-method.md §4), but the
+  /// scales fall more slowly, the graduation lasts longer and Ψ ends lower on
+  /// every BAL instance measured (README); final_irls_iterations then takes
+  /// the iterate to a minimum of Ψ itself.
   bool half_h_in_step = true;
 
-  // The last final_irls_iterations of max_num_iterations run with every s_i
-  // set to 0 (and a fresh filter): the problem is then the original one and
-  // the cooperative step is damped IRLS on Ψ (supplement §12: "when all s_i
-  // are set to 0, our algorithm reverts to IRLS"). With ½h the scales never
-  // reach 0 by themselves (asker-method.md §4), and these few iterations
-  // take the iterate to a minimum of Ψ itself. Applies only when
-  // max_num_iterations > final_irls_iterations. 0 disables.
+  /// The last final_irls_iterations of max_num_iterations run with every s_i
+  /// set to 0 (and a fresh filter): the problem is then the original one and
+  /// the cooperative step is damped IRLS on Ψ (supplement §12: "when all s_i
+  /// are set to 0, our algorithm reverts to IRLS"). With ½h the scales never
+  /// reach 0 by themselves (asker-method.md §4), and these few iterations
+  /// take the iterate to a minimum of Ψ itself. Applies only when
+  /// max_num_iterations > final_irls_iterations. 0 disables.
   int final_irls_iterations = 10;
 
-  // Restoration step, eq. 14–15: γ on an even grid of this many points over
-  // [−restoration_max_gamma, restoration_max_gamma].
+  /// Restoration step, eq. 14–15: γ on an even grid of this many points over
+  /// [−restoration_max_gamma, restoration_max_gamma].
   int restoration_grid_size = 21;
   double restoration_max_gamma = 0.5;
 
-  // Stop when h ≤ constraint_tolerance and |Δf| ≤ function_tolerance · f.
+  /// Stop when h ≤ constraint_tolerance and |Δf| ≤ function_tolerance · f.
   double constraint_tolerance = 1e-10;
   double function_tolerance = 1e-6;
 
-  // A trial step that moves any parameter block by more than this many times
-  // max(1, its norm) is refused as a failed solve (λ is raised): near-singular
-  // systems produce such steps and the filter alone would accept them.
-  // 0 disables the guard.
+  /// A trial step that moves any parameter block by more than this many times
+  /// max(1, its norm) is refused as a failed solve (λ is raised): near-singular
+  /// systems produce such steps and the filter alone would accept them.
+  /// 0 disables the guard.
   double max_relative_block_step = 1e2;
 
-  // The damping actually applied to tangent coordinate k is
-  // max(λ, relative_damping_floor · (JᵀJ)_kk). With the default it equals
-  // λ (the paper's λI) except along coordinates whose curvature exceeds
-  // λ / 1e-8, where it is 1e-8 of the curvature: there λI is below what
-  // double precision resolves, Cholesky-based solvers (Ceres' Schur
-  // complement above all) report "not positive definite", and the exact-λI
-  // step in those directions is round-off (in bundle adjustment: the depth
-  // of a point left with one weighted observation). Measured on
-  // Trafalgar-21 (asker-method.md §10 setting): 1e-10 still fails in 98 of
-  // 100 iterations, 1e-8 in none. 0 gives exactly λI.
+  /// The damping actually applied to tangent coordinate k is
+  /// max(λ, relative_damping_floor · (JᵀJ)_kk). With the default it equals
+  /// λ (the paper's λI) except along coordinates whose curvature exceeds
+  /// λ / 1e-8, where it is 1e-8 of the curvature: there λI is below what
+  /// double precision resolves, Cholesky-based solvers (Ceres' Schur
+  /// complement above all) report "not positive definite", and the exact-λI
+  /// step in those directions is round-off (in bundle adjustment: the depth
+  /// of a point left with one weighted observation). Measured on
+  /// Trafalgar-21 (asker-method.md §10 setting): 1e-10 still fails in 98 of
+  /// 100 iterations, 1e-8 in none. 0 gives exactly λI.
   double relative_damping_floor = 1e-8;
 
-  // How many times one iteration may raise λ after failed linear solves
-  // before the run stops with FAILURE.
+  /// How many times one iteration may raise λ after failed linear solves
+  /// before the run stops with FAILURE.
   int max_linear_solver_failures = 20;
 
   ScaleHandling scale_handling = ScaleHandling::kEliminated;
 
-  // --- Baselines (asker-method.md §7) --------------------------------------
+  /// --- Baselines (asker-method.md §7) --------------------------------------
 
-  // IRLS (and each GNC / LM-MOO level): λ starts at irls_initial_lambda,
-  // ÷10 on success (floor irls_min_lambda), ×10 on failure.
+  /// IRLS (and each GNC / LM-MOO level): λ starts at irls_initial_lambda,
+  /// ÷10 on success (floor irls_min_lambda), ×10 on failure.
   double irls_initial_lambda = 1e-3;
   double irls_min_lambda = 1e-8;
 
-  // GNC and LM-MOO: number of levels L, scales η_k = 2^k, k = L−1 … 0.
-  // GNC runs round(max_num_iterations / L) iterations per level.
+  /// GNC and LM-MOO: number of levels L, scales η_k = 2^k, k = L−1 … 0.
+  /// GNC runs round(max_num_iterations / L) iterations per level.
   int gnc_levels = 5;
 
-  // LM-MOO leaves a level when cos(g_true, g_level) drops below this.
+  /// LM-MOO leaves a level when cos(g_true, g_level) drops below this.
   double moo_cosine_threshold = -0.95;
 
-  // --- Linear algebra, threads, reporting ----------------------------------
+  /// --- Linear algebra, threads, reporting ----------------------------------
 
-  // Used for every linear solve: linear_solver_type, ordering, threads,
-  // sparse library, … The fields that define the outer method
-  // (max_num_iterations, tolerances, trust region, callbacks) are ignored:
-  // the step sets them itself. For Method::kCeres it is passed on unchanged
-  // except for max_num_iterations and the time limit.
+  /// Used for every linear solve: linear_solver_type, ordering, threads,
+  /// sparse library, … The fields that define the outer method
+  /// (max_num_iterations, tolerances, trust region, callbacks) are ignored:
+  /// the step sets them itself. For Method::kCeres it is passed on unchanged
+  /// except for max_num_iterations and the time limit.
   ceres::Solver::Options solver_options;
 
-  // Print one line per iteration to stdout.
+  /// Print one line per iteration to stdout.
   bool minimizer_progress_to_stdout = false;
 
-  // Not owned. Called in order after each iteration.
+  /// Not owned. Called in order after each iteration.
   std::vector<IterationCallback*> callbacks;
 };
 

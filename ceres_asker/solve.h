@@ -1,4 +1,5 @@
-// ceres_asker::Solve: ASKER (or one of its baselines) on a ceres::Problem.
+/// \file
+/// ceres_asker::Solve: ASKER (or one of its baselines) on a ceres::Problem.
 #ifndef CERES_ASKER_SOLVE_H_
 #define CERES_ASKER_SOLVE_H_
 
@@ -9,28 +10,28 @@
 
 namespace ceres_asker {
 
-// Minimises the problem's own cost ½ Σ ρ_i(‖r_i‖²) with the method in
-// options.method. Every residual block that has a ceres::LossFunction is
-// robust: its loss is its kernel and ASKER gives it a scale s_i. Blocks
-// without a loss are plain least squares.
-//
-// The problem is not modified except for the values of its (non-constant)
-// parameter blocks, which end at the iterate with the lowest cost seen.
-// Residual blocks, parameter blocks, cost functions, losses, manifolds,
-// bounds and ownership are untouched. Cost functions are called directly
-// (with the parameter blocks the problem holds), so they must not rely on
-// the problem's EvaluationCallback.
-//
-// Neither pointer is owned. summary must not be null.
+/// Minimises the problem's own cost ½ Σ ρ_i(‖r_i‖²) with the method in
+/// options.method. Every residual block that has a ceres::LossFunction is
+/// robust: its loss is its kernel and ASKER gives it a scale s_i. Blocks
+/// without a loss are plain least squares.
+///
+/// The problem is not modified except for the values of its (non-constant)
+/// parameter blocks, which end at the iterate with the lowest cost seen.
+/// Residual blocks, parameter blocks, cost functions, losses, manifolds,
+/// bounds and ownership are untouched. Cost functions are called directly
+/// (with the parameter blocks the problem holds), so they must not rely on
+/// the problem's EvaluationCallback.
+///
+/// Neither pointer is owned. summary must not be null.
 void Solve(const Options& options, ceres::Problem* problem, Summary* summary);
 
-// The drop-in: replace ceres::Solve(options, &problem, &summary) by
-// ceres_asker::Solve(options, &problem, &summary). Runs ASKER with its
-// default constants; solver_options supplies the linear solver, ordering,
-// threads, max_num_iterations, the time limit, progress printing and the
-// iteration callbacks (called with one IterationSummary per ASKER
-// iteration). The Ceres summary gets costs, iterations, termination type
-// and message; its FullReport() is Ceres' own.
+/// The drop-in: replace ceres::Solve(options, &problem, &summary) by
+/// ceres_asker::Solve(options, &problem, &summary). Runs ASKER with its
+/// default constants; solver_options supplies the linear solver, ordering,
+/// threads, max_num_iterations, the time limit, progress printing and the
+/// iteration callbacks (called with one IterationSummary per ASKER
+/// iteration). The Ceres summary gets costs, iterations, termination type
+/// and message; its FullReport() is Ceres' own.
 void Solve(const ceres::Solver::Options& solver_options,
            ceres::Problem* problem, ceres::Solver::Summary* summary);
 

@@ -1,4 +1,5 @@
-// What a run of ceres_asker::Solve did, and what state it left the problem in.
+/// \file
+/// What a run of ceres_asker::Solve did, and what state it left the problem in.
 #ifndef CERES_ASKER_SUMMARY_H_
 #define CERES_ASKER_SUMMARY_H_
 
@@ -21,79 +22,79 @@ enum class StepKind {
 
 const char* StepKindToString(StepKind kind);
 
-// One outer iteration. Iteration 0 describes the starting point.
+/// One outer iteration. Iteration 0 describes the starting point.
 struct IterationRecord {
   int iteration = 0;
-  // Ψ(θ): the problem's own cost, ½ Σ ρ_i(‖r_i‖²), at the iterate.
+  /// Ψ(θ): the problem's own cost, ½ Σ ρ_i(‖r_i‖²), at the iterate.
   double cost = 0.0;
-  // Lowest Ψ seen so far (this is what the paper's plots show).
+  /// Lowest Ψ seen so far (this is what the paper's plots show).
   double best_cost = 0.0;
-  // ASKER's scaled objective f(θ, s) and constraint violation h(s) = Σ s_i².
-  // For the baselines f is the cost the method works on at this iteration
-  // (the GNC level's cost, say) and h is 0.
+  /// ASKER's scaled objective f(θ, s) and constraint violation h(s) = Σ s_i².
+  /// For the baselines f is the cost the method works on at this iteration
+  /// (the GNC level's cost, say) and h is 0.
   double f = 0.0;
   double h = 0.0;
   StepKind step_kind = StepKind::kNone;
-  // ASKER: the cooperative step was accepted by the filter. Baselines: the
-  // step decreased the cost.
+  /// ASKER: the cooperative step was accepted by the filter. Baselines: the
+  /// step decreased the cost.
   bool step_is_accepted = false;
-  // Damping used for this iteration's linear solve, and λ_h (ASKER).
+  /// Damping used for this iteration's linear solve, and λ_h (ASKER).
   double lambda = 0.0;
   double lambda_h = 0.0;
-  // Restoration step size γ (0 when there was none).
+  /// Restoration step size γ (0 when there was none).
   double gamma = 0.0;
   int filter_size = 0;
-  // Linear solves that failed within this iteration (each raised λ).
+  /// Linear solves that failed within this iteration (each raised λ).
   int linear_solver_failures = 0;
-  // GNC / LM-MOO level (0 is the original kernel), −1 for the others.
+  /// GNC / LM-MOO level (0 is the original kernel), −1 for the others.
   int level = -1;
   double iteration_time_in_seconds = 0.0;
   double cumulative_time_in_seconds = 0.0;
 };
 
-// Final state of one robust residual block.
+/// Final state of one robust residual block.
 struct RobustBlockState {
   ceres::ResidualBlockId residual_block_id = nullptr;
-  // ASKER's scale s_i at the end of the run (σ_i = 1 + s_i²); 0 for the
-  // baselines.
+  /// ASKER's scale s_i at the end of the run (σ_i = 1 + s_i²); 0 for the
+  /// baselines.
   double scale = 0.0;
-  // IRLS weight ρ'(‖r_i‖²) at the returned parameters, clamped to ≥ 0: 1
-  // for a perfect inlier, 0 beyond a redescending kernel's threshold.
+  /// IRLS weight ρ'(‖r_i‖²) at the returned parameters, clamped to ≥ 0: 1
+  /// for a perfect inlier, 0 beyond a redescending kernel's threshold.
   double weight = 0.0;
-  // ‖r_i‖ at the returned parameters.
+  /// ‖r_i‖ at the returned parameters.
   double residual_norm = 0.0;
 };
 
 struct Summary {
-  // One line: method, termination, costs, iterations, time.
+  /// One line: method, termination, costs, iterations, time.
   std::string BriefReport() const;
-  // A table of what was asked for, what was used and what happened.
+  /// A table of what was asked for, what was used and what happened.
   std::string FullReport() const;
-  // True when the parameters in the problem are a usable result: the run
-  // ended by convergence, the iteration or time limit, or a callback's
-  // SOLVER_TERMINATE_SUCCESSFULLY / SOLVER_ABORT (the best iterate is left
-  // in the problem in every one of these cases).
+  /// True when the parameters in the problem are a usable result: the run
+  /// ended by convergence, the iteration or time limit, or a callback's
+  /// SOLVER_TERMINATE_SUCCESSFULLY / SOLVER_ABORT (the best iterate is left
+  /// in the problem in every one of these cases).
   bool IsSolutionUsable() const;
 
   Method method = Method::kAsker;
 
-  // CONVERGENCE: feasible (h ≤ constraint_tolerance) and stationary.
-  // NO_CONVERGENCE: iteration or time limit; the best iterate is in the problem.
-  // USER_SUCCESS / USER_FAILURE: a callback stopped the run; the best iterate
-  //   is in the problem.
-  // FAILURE: the options were invalid, the problem could not be evaluated at
-  //   the start, or the linear solver kept failing. If the options or the
-  //   starting point were bad the parameters are untouched; otherwise the
-  //   best iterate seen is in the problem.
+  /// CONVERGENCE: feasible (h ≤ constraint_tolerance) and stationary.
+  /// NO_CONVERGENCE: iteration or time limit; the best iterate is in the problem.
+  /// USER_SUCCESS / USER_FAILURE: a callback stopped the run; the best iterate
+  ///   is in the problem.
+  /// FAILURE: the options were invalid, the problem could not be evaluated at
+  ///   the start, or the linear solver kept failing. If the options or the
+  ///   starting point were bad the parameters are untouched; otherwise the
+  ///   best iterate seen is in the problem.
   ceres::TerminationType termination_type = ceres::FAILURE;
   std::string message = "ceres_asker::Solve was not called.";
 
-  // Ψ = ½ Σ ρ_i(‖r_i‖²) at the start and of the parameters left in the
-  // problem; final_cost equals what ceres::Problem::Evaluate reports.
-  // −1 until computed.
+  /// Ψ = ½ Σ ρ_i(‖r_i‖²) at the start and of the parameters left in the
+  /// problem; final_cost equals what ceres::Problem::Evaluate reports.
+  /// −1 until computed.
   double initial_cost = -1.0;
   double final_cost = -1.0;
-  // ASKER's f and h at the last iterate (not necessarily the returned one).
+  /// ASKER's f and h at the last iterate (not necessarily the returned one).
   double final_f = -1.0;
   double final_h = -1.0;
 
@@ -109,7 +110,7 @@ struct Summary {
   int num_parameters = 0;
   int num_residuals = 0;
 
-  // Per robust residual block, in the order of Problem::GetResidualBlocks.
+  /// Per robust residual block, in the order of Problem::GetResidualBlocks.
   std::vector<RobustBlockState> robust_blocks;
 
   ScaleHandling scale_handling = ScaleHandling::kEliminated;
@@ -120,9 +121,9 @@ struct Summary {
 
   double total_time_in_seconds = -1.0;
   double preprocessor_time_in_seconds = -1.0;
-  // Evaluations of the user's cost functions (residuals, Jacobians).
+  /// Evaluations of the user's cost functions (residuals, Jacobians).
   double evaluation_time_in_seconds = -1.0;
-  // The inner ceres::Solve calls that compute the steps.
+  /// The inner ceres::Solve calls that compute the steps.
   double linear_solver_time_in_seconds = -1.0;
 };
 

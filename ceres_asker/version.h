@@ -1,4 +1,5 @@
-// The library's version, in one place. CMake reads the three numbers below.
+/// \file
+/// The library's version, in one place. CMake reads the three numbers below.
 #ifndef CERES_ASKER_VERSION_H_
 #define CERES_ASKER_VERSION_H_
 
@@ -8,7 +9,7 @@
 
 namespace ceres_asker {
 
-// "MAJOR.MINOR.PATCH", e.g. "1.0.0".
+/// "MAJOR.MINOR.PATCH", e.g. "1.0.0".
 const char* VersionString();
 
 }  // namespace ceres_asker
