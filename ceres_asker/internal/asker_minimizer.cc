@@ -224,24 +224,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       filter_.AddTemporary(f, h);
 
       // Cooperative step (eq. 13). A failed solve raises λ and tries again.
-      StepStatus status = StepStatus::kLinearSolverFailure;
-      std::string solver_message;
-      while (true) {
-        SetCooperativeModel(lambda, lambda_h);
-        status = ComputeStep(lambda, &solver_message);
-        if (status == StepStatus::kSuccess) break;
-        ++record.linear_solver_failures;
-        ++summary_->num_linear_solver_failures;
-        if (record.linear_solver_failures > options_.max_linear_solver_failures) {
-          SetTermination(ceres::FAILURE,
-                         "The linear solver failed " +
-                             std::to_string(record.linear_solver_failures) +
-                             " times in iteration " + std::to_string(t) +
-                             " (last: " + solver_message +
-                             "). The best iterate is in the problem.");
-          return;
-        }
-        lambda = std::min(lambda * options_.lambda_increase, 1e30);
+      if (!ComputeStepRaisingLambda(
+              &lambda, options_.lambda_increase,
+              [&](double l) { SetCooperativeModel(l, lambda_h); }, &record)) {
+        return;
       }
       record.lambda = lambda;
       record.lambda_h = lambda_h;

@@ -147,24 +147,7 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
           models[i] = BlockModel{a, 0.0, a, 0.0};
         }
       }
-      std::string message;
-      StepStatus status = StepStatus::kLinearSolverFailure;
-      while (true) {
-        status = ComputeStep(lambda, &message);
-        if (status == StepStatus::kSuccess) break;
-        ++record.linear_solver_failures;
-        ++summary_->num_linear_solver_failures;
-        if (record.linear_solver_failures > options_.max_linear_solver_failures) {
-          SetTermination(ceres::FAILURE,
-                         "The linear solver failed " +
-                             std::to_string(record.linear_solver_failures) +
-                             " times in iteration " + std::to_string(t) +
-                             " (last: " + message +
-                             "). The best iterate is in the problem.");
-          return;
-        }
-        lambda *= 10.0;
-      }
+      if (!ComputeStepRaisingLambda(&lambda, 10.0, nullptr, &record)) return;
       record.lambda = lambda;
       bool accepted = EvaluateTrial();
       double trial = 0.0;

@@ -76,6 +76,28 @@ StepStatus Minimizer::ComputeStep(double lambda, std::string* message) {
   return status;
 }
 
+bool Minimizer::ComputeStepRaisingLambda(
+    double* lambda, double increase, const std::function<void(double)>& prepare,
+    IterationRecord* record) {
+  std::string message;
+  while (true) {
+    if (prepare) prepare(*lambda);
+    if (ComputeStep(*lambda, &message) == StepStatus::kSuccess) return true;
+    ++record->linear_solver_failures;
+    ++summary_->num_linear_solver_failures;
+    if (record->linear_solver_failures > options_.max_linear_solver_failures) {
+      SetTermination(ceres::FAILURE,
+                     "The linear solver failed " +
+                         std::to_string(record->linear_solver_failures) +
+                         " times in iteration " +
+                         std::to_string(record->iteration) + " (last: " +
+                         message + "). The best iterate is in the problem.");
+      return false;
+    }
+    *lambda = std::min(*lambda * increase, 1e30);
+  }
+}
+
 bool Minimizer::Start() {
   data_.SaveState(&state_);
   std::string error;

@@ -4,6 +4,7 @@
 #define CERES_ASKER_INTERNAL_MINIMIZER_H_
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,13 @@ class Minimizer {
   bool EvaluateTrial();
   // Timed StepSolver::Compute.
   StepStatus ComputeStep(double lambda, std::string* message);
+  // Computes a step, multiplying *lambda by `increase` after each failed
+  // linear solve (counted in *record); `prepare` (may be empty) sets the
+  // model for a λ before each try. Returns false, with FAILURE set, after
+  // max_linear_solver_failures failures.
+  bool ComputeStepRaisingLambda(double* lambda, double increase,
+                                const std::function<void(double)>& prepare,
+                                IterationRecord* record);
 
   const Options& options_;
   ceres::Problem* problem_;
