@@ -6,9 +6,11 @@
 //                            [google benchmark flags, e.g.
 //                             --benchmark_repetitions=3]
 //
-// Prints Google Benchmark's table (time per Solve, counter s_per_iter) and
-// then, per problem and thread count, the median seconds per iteration of
-// each method and the ratio ASKER / Ceres.
+// Prints Google Benchmark's table (time per Solve, counters s_per_iter and
+// s_per_accepted) and then, per problem and thread count, the median seconds
+// per iteration of each method and the ratio ASKER / Ceres, and the same per
+// kept step: a step Ceres rejects costs it no Jacobian evaluation, while
+// ASKER keeps almost every step, so both figures matter.
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -63,6 +65,7 @@ void RunSolve(benchmark::State& state, const Instance& instance, bool asker,
               int threads) {
   ceres_asker::SmoothTruncatedLoss loss(1.0);
   int iterations = 0;
+  int accepted = 0;
   for (auto _ : state) {
     state.PauseTiming();
     BalProblem bal = instance.initial;
@@ -80,13 +83,20 @@ void RunSolve(benchmark::State& state, const Instance& instance, bool asker,
       ceres_asker::Summary summary;
       ceres_asker::Solve(asker_options, &problem, &summary);
       iterations = static_cast<int>(summary.iterations.size()) - 1;
+      accepted = summary.num_cooperative_steps;
     } else {
       ceres::Solver::Summary summary;
       ceres::Solve(options, &problem, &summary);
       iterations = static_cast<int>(summary.iterations.size()) - 1;
+      accepted = summary.num_successful_steps;
     }
   }
   state.counters["iterations"] = iterations;
+  // A rejected Ceres step costs no Jacobian evaluation; every kept step does.
+  state.counters["accepted"] = accepted;
+  state.counters["s_per_accepted"] = benchmark::Counter(
+      static_cast<double>(accepted),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["s_per_iter"] = benchmark::Counter(
       static_cast<double>(iterations),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
@@ -101,27 +111,34 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const bool aggregate = run.run_type == Run::RT_Aggregate;
       if (aggregate && run.aggregate_name != "median") continue;
       const auto it = run.counters.find("s_per_iter");
-      if (it == run.counters.end()) continue;
+      const auto acc = run.counters.find("s_per_accepted");
+      if (it == run.counters.end() || acc == run.counters.end()) continue;
       std::string name = run.run_name.function_name;
       seconds_per_iteration_[name] = it->second.value;
+      seconds_per_accepted_[name] = acc->second.value;
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\n%-40s %14s %14s %8s\n", "problem/threads", "ceres s/iter",
-                "asker s/iter", "ratio");
+    std::printf("\n%-32s %12s %12s %7s %14s %14s %7s\n", "problem/threads",
+                "ceres s/iter", "asker s/iter", "ratio", "ceres s/kept",
+                "asker s/kept", "ratio");
     for (const auto& [name, ceres_value] : seconds_per_iteration_) {
       if (name.rfind("ceres/", 0) != 0) continue;
       const std::string key = name.substr(6);
       const auto asker = seconds_per_iteration_.find("asker/" + key);
       if (asker == seconds_per_iteration_.end()) continue;
-      std::printf("%-40s %14.5f %14.5f %8.3f\n", key.c_str(), ceres_value,
-                  asker->second, asker->second / ceres_value);
+      const double ck = seconds_per_accepted_["ceres/" + key];
+      const double ak = seconds_per_accepted_["asker/" + key];
+      std::printf("%-32s %12.5f %12.5f %7.3f %14.5f %14.5f %7.3f\n", key.c_str(),
+                  ceres_value, asker->second, asker->second / ceres_value, ck, ak,
+                  ak / ck);
     }
   }
 
  private:
   std::map<std::string, double> seconds_per_iteration_;
+  std::map<std::string, double> seconds_per_accepted_;
 };
 
 }  // namespace

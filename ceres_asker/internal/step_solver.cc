@@ -144,14 +144,16 @@ class LinearModelCost final : public ceres::CostFunction {
     double sq = 0.0;
     for (int k = 0; k < p; ++k) sq += r_[k] * r_[k];
     if (!std::isfinite(sq)) return false;
+    // One finiteness test for all entries: a NaN or ±∞ makes the sum NaN
+    // or ±∞.
     const std::vector<int32_t>& sizes = parameter_block_sizes();
+    double sum = 0.0;
     for (int j = 0; j < num_user_blocks_; ++j) {
       const double* J = raw_jacobians_[j];
       if (J == nullptr) continue;
-      for (int e = 0; e < p * sizes[j]; ++e) {
-        if (!std::isfinite(J[e])) return false;
-      }
+      for (int e = 0; e < p * sizes[j]; ++e) sum += J[e];
     }
+    if (!std::isfinite(sum)) return false;
     *r2_ = sq;
     *solver_->mutable_model(block_) = solver_->modeler()->Model(block_, sq);
     return true;
