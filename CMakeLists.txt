@@ -29,6 +29,7 @@ endif()
 include(GNUInstallDirs)
 find_package(Ceres 2.1 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+include(cmake/Sanitizers.cmake)
 
 add_library(ceres_asker
   ceres_asker/internal/asker_minimizer.cc
