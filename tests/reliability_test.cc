@@ -523,19 +523,18 @@ TEST(Concurrency, FourThreadsWithDifferentMethodsGiveTheirSequentialResults) {
   }
 }
 
-// KNOWN BUG, disabled so that the suite stays green: LM-MOO's result depends
-// on thread timing. Solved on an idle machine and solved again while three
-// other threads only burn CPU, the same problem from the same start ends at
-// different bits (already the first iteration's cost differs); in Release
-// builds this happened in 13 of 16 runs, and four concurrent LM-MOO solves
-// differed from the sequential one in 29 of 32. ASKER, IRLS, GNC and plain
-// Ceres never differed (0 of 32 each). ThreadSanitizer reports no data race
-// for these one-thread runs and valgrind no uninitialised read, so it looks
-// like an ordering problem between the method thread and the persistent
-// Solve's worker thread (LM-MOO is the one method that linearises itself,
-// step_solver.h "SetModeler"). Run it with --gtest_also_run_disabled_tests.
-TEST(Concurrency, DISABLED_LmMooDoesNotDependOnThreadTiming) {
-  const Options options = BundleOptions(Method::kLmMoo, 1);
+// LM-MOO from the same start, on an idle machine and while three other
+// threads burn CPU, gives the same bits. With SPARSE_SCHUR and no ordering
+// it does not: Ceres then computes its own Schur ordering, whose ties are
+// broken by the order of a hash set of parameter-block pointers, so the
+// elimination order (and the rounding) depends on where the problem was
+// allocated; LM-MOO restarts its Solve at every λ change and so meets many
+// orderings (plain ceres::Solve behaves the same across allocations). Hence
+// SPARSE_NORMAL_CHOLESKY here, whose fill-reducing ordering depends only on
+// the structure; give Schur solvers an explicit ordering for repeatability.
+TEST(Concurrency, LmMooDoesNotDependOnThreadTiming) {
+  const Options options =
+      BundleOptions(Method::kLmMoo, 1, ceres::SPARSE_NORMAL_CHOLESKY);
   const Outcome quiet = SolveBundle(options);
   ExpectARealRun(quiet);
   std::atomic<bool> stop{false};
