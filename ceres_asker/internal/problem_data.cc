@@ -43,24 +43,41 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   std::vector<ceres::ResidualBlockId> ids;
   problem.GetResidualBlocks(&ids);
   blocks_.resize(ids.size());
+  int total = 0;
+  for (ceres::ResidualBlockId id : ids) {
+    total += static_cast<int>(
+        problem.GetCostFunctionForResidualBlock(id)->parameter_block_sizes().size());
+  }
+  // Sized once: the spans point into these arrays.
+  block_parameter_indices_.resize(total);
+  block_parameter_values_.resize(total);
+  block_jacobian_pointers_.resize(total);
   int jacobian_size = 0;
+  int next = 0;
+  std::vector<double*> values_of_block;
   for (size_t i = 0; i < ids.size(); ++i) {
     ResidualBlock& b = blocks_[i];
     b.id = ids[i];
     b.cost_function = problem.GetCostFunctionForResidualBlock(ids[i]);
     b.loss_function = problem.GetLossFunctionForResidualBlock(ids[i]);
     b.num_residuals = b.cost_function->num_residuals();
-    problem.GetParameterBlocksForResidualBlock(ids[i], &b.parameter_values);
+    problem.GetParameterBlocksForResidualBlock(ids[i], &values_of_block);
+    const int n = static_cast<int>(values_of_block.size());
     b.residual_offset = num_residuals_;
     num_residuals_ += b.num_residuals;
     b.jacobian_offset = jacobian_size;
-    for (double* v : b.parameter_values) {
-      const int j = index_of.at(v);
-      b.parameter_blocks.push_back(j);
+    for (int k = 0; k < n; ++k) {
+      const int j = index_of.at(values_of_block[k]);
+      block_parameter_indices_[next + k] = j;
+      block_parameter_values_[next + k] = values_of_block[k];
       if (!parameters_[j].constant) {
         jacobian_size += b.num_residuals * parameters_[j].size;
       }
     }
+    b.parameter_blocks = Span<const int>(block_parameter_indices_.data() + next, n);
+    b.parameter_values = Span<double* const>(block_parameter_values_.data() + next, n);
+    b.jacobian_pointers = Span<double* const>(block_jacobian_pointers_.data() + next, n);
+    next += n;
     if (b.loss_function != nullptr) {
       b.robust_index = static_cast<int>(robust_blocks_.size());
       robust_blocks_.push_back(static_cast<int>(i));
@@ -72,16 +89,19 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   trial_residuals_.assign(num_residuals_, 0.0);
   trial_squared_norms_.assign(blocks_.size(), 0.0);
   block_ok_.assign(blocks_.size(), 1);
+  next = 0;
   for (ResidualBlock& b : blocks_) {
     int offset = b.jacobian_offset;
-    for (int j : b.parameter_blocks) {
-      if (parameters_[j].constant) {
-        b.jacobian_pointers.push_back(nullptr);
-      } else {
-        b.jacobian_pointers.push_back(jacobians_.data() + offset);
-        offset += b.num_residuals * parameters_[j].size;
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      const ParameterBlock& p = parameters_[b.parameter_blocks[k]];
+      double* pointer = nullptr;
+      if (!p.constant) {
+        pointer = jacobians_.data() + offset;
+        offset += b.num_residuals * p.size;
       }
+      block_jacobian_pointers_[next + k] = pointer;
     }
+    next += static_cast<int>(b.parameter_blocks.size());
   }
 }
 
@@ -92,11 +112,9 @@ bool ProblemData::Evaluate(bool with_jacobians, std::string* error) {
     const ResidualBlock& b = blocks_[i];
     double* r = (with_jacobians ? residuals_.data() : trial_residuals_.data()) +
                 b.residual_offset;
-    double* const* jac =
-        with_jacobians ? const_cast<double* const*>(b.jacobian_pointers.data())
-                       : nullptr;
-    bool ok = b.cost_function->Evaluate(b.parameter_values.data(), r,
-                                        const_cast<double**>(jac));
+    double** jac =
+        with_jacobians ? const_cast<double**>(b.jacobian_pointers.data()) : nullptr;
+    bool ok = b.cost_function->Evaluate(b.parameter_values.data(), r, jac);
     double sq = 0.0;
     for (int k = 0; k < b.num_residuals; ++k) sq += r[k] * r[k];
     ok = ok && std::isfinite(sq);

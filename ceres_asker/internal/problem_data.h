@@ -26,14 +26,33 @@ struct ParameterBlock {
   int plus_jacobian_offset = 0;  // into plus_jacobians (size × tangent_size)
 };
 
+// A view of a contiguous run of T: the per-block lists below live in three
+// arrays shared by all blocks, not in a vector each (one allocation each
+// per residual block would cost ~170 bytes per block).
+template <typename T>
+class Span {
+ public:
+  Span() = default;
+  Span(T* data, int size) : data_(data), size_(size) {}
+  T* begin() const { return data_; }
+  T* end() const { return data_ + size_; }
+  T* data() const { return data_; }
+  size_t size() const { return static_cast<size_t>(size_); }
+  T& operator[](size_t i) const { return data_[i]; }
+
+ private:
+  T* data_ = nullptr;
+  int size_ = 0;
+};
+
 struct ResidualBlock {
   ceres::ResidualBlockId id = nullptr;
   const ceres::CostFunction* cost_function = nullptr;  // not owned
   const ceres::LossFunction* loss_function = nullptr;  // not owned; may be null
   int num_residuals = 0;
-  std::vector<int> parameter_blocks;  // indices into ProblemData::parameters
-  std::vector<double*> parameter_values;
-  std::vector<double*> jacobian_pointers;  // null for constant blocks
+  Span<const int> parameter_blocks;  // indices into ProblemData::parameters
+  Span<double* const> parameter_values;
+  Span<double* const> jacobian_pointers;  // null for constant blocks
   int residual_offset = 0;
   int jacobian_offset = 0;
   int robust_index = -1;  // index among robust blocks, −1 if plain
@@ -43,6 +62,9 @@ class ProblemData {
  public:
   // Reads the structure of *problem (not owned; must outlive this object).
   explicit ProblemData(const ceres::Problem& problem, int num_threads);
+  // The blocks' spans point into this object's arrays.
+  ProblemData(const ProblemData&) = delete;
+  ProblemData& operator=(const ProblemData&) = delete;
 
   const std::vector<ParameterBlock>& parameters() const { return parameters_; }
   const std::vector<ResidualBlock>& residual_blocks() const { return blocks_; }
@@ -114,6 +136,10 @@ class ProblemData {
 
   std::vector<ParameterBlock> parameters_;
   std::vector<ResidualBlock> blocks_;
+  // The storage behind each block's spans.
+  std::vector<int> block_parameter_indices_;
+  std::vector<double*> block_parameter_values_;
+  std::vector<double*> block_jacobian_pointers_;
   std::vector<int> robust_blocks_;
   int ambient_size_ = 0;
   int tangent_size_ = 0;

@@ -282,7 +282,8 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   for (int i = 0; i < num_blocks; ++i) {
     const ResidualBlock& b = data->residual_blocks()[i];
     const bool with_scale = explicit_scales && b.robust_index >= 0;
-    std::vector<double*> blocks = b.parameter_values;
+    std::vector<double*> blocks(b.parameter_values.begin(),
+                                b.parameter_values.end());
     if (with_scale) blocks.push_back(&scale_values_[b.robust_index]);
     shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
                               nullptr, blocks);
