@@ -11,3 +11,4 @@ target_link_libraries(bundle_adjuster PRIVATE ceres_asker_ba_runner gflags)
 
 add_executable(robust_fit_demo robust_fit_demo.cc)
 target_link_libraries(robust_fit_demo PRIVATE ceres_asker::ceres_asker)
+add_subdirectory(stereo)
