@@ -125,6 +125,7 @@ def plot_objectives(plt, runs, scenes, init, out_path):
             ax.text(i, v, "%.0f" % v, ha="center", va="bottom", fontsize=6.5)
         ax.set_title("%s (start: %s; axis not from 0)" % (scene, init), fontsize=9)
         ax.set_ylabel("final objective (eq. 16)", fontsize=8)
+        ax.ticklabel_format(axis="y", style="plain", useOffset=False)
         ax.tick_params(axis="y", labelsize=7)
     fig.tight_layout()
     fig.savefig(out_path, dpi=90)
