@@ -194,6 +194,7 @@ TEST(NanResiduals, EveryMethodEndsUsableAndFiniteWithScatteredNanPoints) {
     Summary summary;
     Solve(NanOptions(method), &m.problem, &summary);
     ExpectUsableAndFinite(m, summary, NanMode::kScattered, MethodToString(method));
+    EXPECT_TRUE(summary.IsSolutionUsable()) << MethodToString(method);
   }
 }
 
@@ -461,6 +462,7 @@ TEST(Repeatability, SameStartSameBitsWithOneThread) {
     const Outcome second = SolveBundle(BundleOptions(method, 1));
     ExpectARealRun(first);
     ExpectIdentical(first, second, std::string(MethodToString(method)) + ", 1 thread");
+    EXPECT_EQ(first.final_cost, second.final_cost);
   }
 }
 
@@ -481,6 +483,7 @@ TEST(Repeatability, SameStartSameBitsWithTwoThreads) {
       SCOPED_TRACE(what);
       ExpectARealRun(first);
       ExpectIdentical(first, second, what);
+      EXPECT_EQ(first.final_cost, second.final_cost);
     }
   }
 }
@@ -489,6 +492,7 @@ TEST(Concurrency, FourThreadsGiveTheSequentialResultBitForBit) {
   const Options options = BundleOptions(Method::kAsker, 1);
   const Outcome sequential = SolveBundle(options);
   ExpectARealRun(sequential);
+  ASSERT_FALSE(sequential.iteration_costs.empty());
 
   constexpr int kThreads = 4;
   std::vector<Outcome> outcomes(kThreads);
@@ -516,6 +520,7 @@ TEST(Concurrency, FourThreadsWithDifferentMethodsGiveTheirSequentialResults) {
   for (Method method : methods) {
     sequential.push_back(SolveBundle(BundleOptions(method, 1)));
     ExpectARealRun(sequential.back());
+    ASSERT_FALSE(sequential.back().iteration_costs.empty());
   }
   const int n = static_cast<int>(sequential.size());
   std::vector<Outcome> outcomes(n);
@@ -556,6 +561,7 @@ TEST(Concurrency, DISABLED_LmMooDoesNotDependOnThreadTiming) {
   }
   std::vector<Outcome> busy;
   for (int round = 0; round < 8; ++round) busy.push_back(SolveBundle(options));
+  ASSERT_EQ(busy.size(), 8u);
   stop = true;
   for (std::thread& t : burners) t.join();
   for (size_t round = 0; round < busy.size(); ++round) {
