@@ -138,16 +138,30 @@ void ExpectSame(const BalProblem& a, const BalProblem& b) {
 
 // Writes content to a file called name and expects Load to fail with an
 // error naming the file and containing every one of the pieces.
-void ExpectRejected(const std::string& name, const std::string& content,
-                    const std::vector<std::string>& pieces) {
+// Load(name) fails, names the file and every piece, and leaves the output
+// untouched.
+::testing::AssertionResult Rejected(const std::string& name,
+                                    const std::string& content,
+                                    const std::vector<std::string>& pieces) {
   const std::string path = TempPath(name);
   WriteFile(path, content);
   BalProblem problem;
   std::string error;
-  EXPECT_FALSE(BalProblem::Load(path, &problem, &error)) << name;
-  EXPECT_THAT(error, HasSubstr(name));
-  for (const std::string& piece : pieces) EXPECT_THAT(error, HasSubstr(piece));
-  EXPECT_EQ(problem.num_observations(), 0) << "the output must be left untouched";
+  if (BalProblem::Load(path, &problem, &error)) {
+    return ::testing::AssertionFailure() << name << " was accepted";
+  }
+  if (error.find(name) == std::string::npos) {
+    return ::testing::AssertionFailure() << "error does not name " << name << ": " << error;
+  }
+  for (const std::string& piece : pieces) {
+    if (error.find(piece) == std::string::npos) {
+      return ::testing::AssertionFailure() << "error lacks '" << piece << "': " << error;
+    }
+  }
+  if (problem.num_observations() != 0) {
+    return ::testing::AssertionFailure() << "the output must be left untouched";
+  }
+  return ::testing::AssertionSuccess();
 }
 
 std::vector<std::string> GoodLines() { return GoodFile().Lines(); }
@@ -273,88 +287,90 @@ TEST(BalProblemLoad, Directory) {
   EXPECT_THAT(error, HasSubstr("directory"));
 }
 
-TEST(BalProblemLoad, EmptyFile) { ExpectRejected("empty.txt", "", {":1:", "empty"}); }
+TEST(BalProblemLoad, EmptyFile) {
+  EXPECT_TRUE(Rejected("empty.txt", "", {":1:", "empty"}));
+}
 
 TEST(BalProblemLoad, OnlyWhitespace) {
-  ExpectRejected("blank.txt", " \n\r\n\t\n", {":1:", "header", "end of file"});
+  EXPECT_TRUE(Rejected("blank.txt", " \n\r\n\t\n", {":1:", "header", "end of file"}));
 }
 
 TEST(BalProblemLoad, TruncatedInObservations) {
   // Header and 3 of 6 observations.
-  ExpectRejected("trunc_obs.txt", Join(FirstLines(4)),
+  EXPECT_TRUE(Rejected("trunc_obs.txt", Join(FirstLines(4)),
                  {":4:", "expected 4 numbers for observation 3 (camera point x y)",
-                  "end of file"});
+                  "end of file"}));
 }
 
 TEST(BalProblemLoad, ObservationLineTooShort) {
-  ExpectRejected("short_obs.txt", Join(Replace(4, "1 1 0.125")),
-                 {":4:", "observation 2", "got only 3"});
+  EXPECT_TRUE(Rejected("short_obs.txt", Join(Replace(4, "1 1 0.125")),
+                 {":4:", "observation 2", "got only 3"}));
 }
 
 TEST(BalProblemLoad, ObservationLineTooLong) {
-  ExpectRejected("long_obs.txt", Join(Replace(4, "1 1 0.125 7 8")),
-                 {":4:", "observation 2", "'8'"});
+  EXPECT_TRUE(Rejected("long_obs.txt", Join(Replace(4, "1 1 0.125 7 8")),
+                 {":4:", "observation 2", "'8'"}));
 }
 
 TEST(BalProblemLoad, TruncatedInCameras) {
   // Lines 8..20: camera 0 complete, 4 numbers of camera 1.
-  ExpectRejected("trunc_cameras.txt", Join(FirstLines(20)),
-                 {":20:", "expected 9 numbers for camera 1", "end of file"});
+  EXPECT_TRUE(Rejected("trunc_cameras.txt", Join(FirstLines(20)),
+                 {":20:", "expected 9 numbers for camera 1", "end of file"}));
 }
 
 TEST(BalProblemLoad, TruncatedInPoints) {
   // Lines 44..50: points 0 and 1 complete, 1 number of point 2.
-  ExpectRejected("trunc_points.txt", Join(FirstLines(50)),
-                 {":50:", "expected 3 numbers for point 2 (x y z)", "end of file"});
+  EXPECT_TRUE(Rejected("trunc_points.txt", Join(FirstLines(50)),
+                 {":50:", "expected 3 numbers for point 2 (x y z)", "end of file"}));
 }
 
 TEST(BalProblemLoad, TruncatedAfterObservations) {
-  ExpectRejected("trunc_after_obs.txt", Join(FirstLines(7)),
-                 {":7:", "camera 0", "end of file"});
+  EXPECT_TRUE(Rejected("trunc_after_obs.txt", Join(FirstLines(7)),
+                 {":7:", "camera 0", "end of file"}));
 }
 
 TEST(BalProblemLoad, TruncatedMidLine) {
   std::string text = GoodText();
   text.resize(text.size() / 2);
-  ExpectRejected("trunc_midline.txt", text, {"end of file"});
+  EXPECT_TRUE(Rejected("trunc_midline.txt", text, {"end of file"}));
 }
 
 TEST(BalProblemLoad, HeaderZeroCount) {
-  ExpectRejected("zero_cameras.txt", Join(Replace(1, "0 5 6")),
-                 {":1:", "num_cameras", "positive", "'0'"});
+  EXPECT_TRUE(Rejected("zero_cameras.txt", Join(Replace(1, "0 5 6")),
+                 {":1:", "num_cameras", "positive", "'0'"}));
 }
 
 TEST(BalProblemLoad, HeaderNegativeCount) {
-  ExpectRejected("negative_points.txt", Join(Replace(1, "4 -5 6")),
-                 {":1:", "num_points", "positive", "'-5'"});
+  EXPECT_TRUE(Rejected("negative_points.txt", Join(Replace(1, "4 -5 6")),
+                 {":1:", "num_points", "positive", "'-5'"}));
 }
 
 TEST(BalProblemLoad, HeaderNonInteger) {
-  ExpectRejected("float_header.txt", Join(Replace(1, "4 5 6.5")),
-                 {":1:", "integer", "num_observations", "'6.5'"});
-  ExpectRejected("word_header.txt", Join(Replace(1, "four 5 6")),
-                 {":1:", "integer", "num_cameras", "'four'"});
-  ExpectRejected("overflow_header.txt", Join(Replace(1, "4 5 99999999999999999999")),
-                 {":1:", "integer", "num_observations"});
+  EXPECT_TRUE(Rejected("float_header.txt", Join(Replace(1, "4 5 6.5")),
+                 {":1:", "integer", "num_observations", "'6.5'"}));
+  EXPECT_TRUE(Rejected("word_header.txt", Join(Replace(1, "four 5 6")),
+                 {":1:", "integer", "num_cameras", "'four'"}));
+  EXPECT_TRUE(Rejected("overflow_header.txt", Join(Replace(1, "4 5 99999999999999999999")),
+                 {":1:", "integer", "num_observations"}));
 }
 
 TEST(BalProblemLoad, HeaderTooFewNumbers) {
-  ExpectRejected("short_header.txt", Join(Replace(1, "4 5")), {":1:", "header", "only 2"});
+  EXPECT_TRUE(Rejected("short_header.txt", Join(Replace(1, "4 5")), {":1:", "header", "only 2"}));
 }
 
 TEST(BalProblemLoad, HeaderTooManyNumbers) {
-  ExpectRejected("long_header.txt", Join(Replace(1, "4 5 6 7")), {":1:", "header", "'7'"});
+  EXPECT_TRUE(Rejected("long_header.txt", Join(Replace(1, "4 5 6 7")), {":1:", "header", "'7'"}));
 }
 
 TEST(BalProblemLoad, HeaderClaimsMoreObservationsThanPresent) {
   // A plausible count, just too many: ends as a misread of the cameras.
-  ExpectRejected("more_obs.txt", Join(Replace(1, "4 5 7")), {":8:", "observation 6"});
+  EXPECT_TRUE(Rejected("more_obs.txt", Join(Replace(1, "4 5 7")), {":8:", "observation 6"}));
 }
 
 TEST(BalProblemLoad, HugeHeaderCountFailsFast) {
   const auto start = std::chrono::steady_clock::now();
-  ExpectRejected("huge.txt", "3 4 2000000000\n0 0 1 1\n",
-                 {":2:", "observation 1", "end of file", "claims", "2000000000"});
+  EXPECT_TRUE(Rejected("huge.txt", "3 4 2000000000\n0 0 1 1\n",
+                 {":2:", "observation 1", "end of file", "claims", "2000000000"}));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(seconds, 1.0);
@@ -382,57 +398,57 @@ TEST(BalProblemLoad, HugeHeaderCountInBz2DoesNotAllocate) {
 }
 
 TEST(BalProblemLoad, HeaderCountsAtIntMax) {
-  ExpectRejected("int_max.txt", "2147483647 2147483647 2147483647\n",
-                 {":1:", "observation 0", "end of file", "2147483647"});
-  ExpectRejected("int_max_one_obs.txt", "2147483647 2147483647 2147483647\n1 2 3 4\n",
-                 {":2:", "observation 1", "end of file"});
+  EXPECT_TRUE(Rejected("int_max.txt", "2147483647 2147483647 2147483647\n",
+                 {":1:", "observation 0", "end of file", "2147483647"}));
+  EXPECT_TRUE(Rejected("int_max_one_obs.txt", "2147483647 2147483647 2147483647\n1 2 3 4\n",
+                 {":2:", "observation 1", "end of file"}));
 }
 
 TEST(BalProblemLoad, NegativeIndex) {
-  ExpectRejected("negative_index.txt", Join(Replace(3, "-1 1 3.0e+01 -4.5")),
-                 {":3:", "camera index -1", "observation 1", "negative"});
-  ExpectRejected("negative_point_index.txt", Join(Replace(3, "0 -2 3.0e+01 -4.5")),
-                 {":3:", "point index -2", "observation 1", "negative"});
+  EXPECT_TRUE(Rejected("negative_index.txt", Join(Replace(3, "-1 1 3.0e+01 -4.5")),
+                 {":3:", "camera index -1", "observation 1", "negative"}));
+  EXPECT_TRUE(Rejected("negative_point_index.txt", Join(Replace(3, "0 -2 3.0e+01 -4.5")),
+                 {":3:", "point index -2", "observation 1", "negative"}));
 }
 
 TEST(BalProblemLoad, OutOfRangeCameraIndex) {
-  ExpectRejected("bad_camera.txt", Join(Replace(5, "4 2 -8 9.5")),
-                 {":5:", "camera index 4", "observation 3", "< 4"});
+  EXPECT_TRUE(Rejected("bad_camera.txt", Join(Replace(5, "4 2 -8 9.5")),
+                 {":5:", "camera index 4", "observation 3", "< 4"}));
 }
 
 TEST(BalProblemLoad, OutOfRangePointIndex) {
-  ExpectRejected("bad_point.txt", Join(Replace(6, "2 5 10 -11")),
-                 {":6:", "point index 5", "observation 4", "< 5"});
+  EXPECT_TRUE(Rejected("bad_point.txt", Join(Replace(6, "2 5 10 -11")),
+                 {":6:", "point index 5", "observation 4", "< 5"}));
 }
 
 TEST(BalProblemLoad, NonIntegerIndex) {
-  ExpectRejected("float_index.txt", Join(Replace(2, "0.5 0 -1.5 2.25")),
-                 {":2:", "observation 0", "'0.5'", "camera index"});
+  EXPECT_TRUE(Rejected("float_index.txt", Join(Replace(2, "0.5 0 -1.5 2.25")),
+                 {":2:", "observation 0", "'0.5'", "camera index"}));
 }
 
 TEST(BalProblemLoad, NonNumericToken) {
-  ExpectRejected("abc.txt", Join(Replace(5, "1 2 abc 9.5")),
-                 {"abc.txt:5: expected 4 numbers for observation 3 (camera point x y), got 'abc'"});
-  ExpectRejected("abc_camera.txt", Join(Replace(12, "1.0x")),
-                 {":12:", "camera 0", "'1.0x'"});
-  ExpectRejected("abc_point.txt", Join(Replace(58, "--3")), {":58:", "point 4", "'--3'"});
+  EXPECT_TRUE(Rejected("abc.txt", Join(Replace(5, "1 2 abc 9.5")),
+                 {"abc.txt:5: expected 4 numbers for observation 3 (camera point x y), got 'abc'"}));
+  EXPECT_TRUE(Rejected("abc_camera.txt", Join(Replace(12, "1.0x")),
+                 {":12:", "camera 0", "'1.0x'"}));
+  EXPECT_TRUE(Rejected("abc_point.txt", Join(Replace(58, "--3")), {":58:", "point 4", "'--3'"}));
   // Unprintable bytes are escaped in the message.
-  ExpectRejected("binary.txt", Join(Replace(45, std::string("1\x01", 2))),
-                 {":45:", "point 0", "'1\\x01'"});
+  EXPECT_TRUE(Rejected("binary.txt", Join(Replace(45, std::string("1\x01", 2))),
+                 {":45:", "point 0", "'1\\x01'"}));
 }
 
 TEST(BalProblemLoad, NaN) {
-  ExpectRejected("nan_obs.txt", Join(Replace(5, "1 2 nan 9.5")),
-                 {":5:", "finite", "observation 3", "'nan'"});
-  ExpectRejected("nan_camera.txt", Join(Replace(20, "NaN")), {":20:", "finite", "camera 1"});
+  EXPECT_TRUE(Rejected("nan_obs.txt", Join(Replace(5, "1 2 nan 9.5")),
+                 {":5:", "finite", "observation 3", "'nan'"}));
+  EXPECT_TRUE(Rejected("nan_camera.txt", Join(Replace(20, "NaN")), {":20:", "finite", "camera 1"}));
 }
 
 TEST(BalProblemLoad, Inf) {
-  ExpectRejected("inf_point.txt", Join(Replace(46, "inf")),
-                 {":46:", "finite", "point 0", "'inf'"});
-  ExpectRejected("minus_inf_obs.txt", Join(Replace(2, "0 0 -1.5 -Infinity")),
-                 {":2:", "finite", "observation 0"});
-  ExpectRejected("overflow.txt", Join(Replace(30, "1e400")), {":30:", "finite", "camera 2"});
+  EXPECT_TRUE(Rejected("inf_point.txt", Join(Replace(46, "inf")),
+                 {":46:", "finite", "point 0", "'inf'"}));
+  EXPECT_TRUE(Rejected("minus_inf_obs.txt", Join(Replace(2, "0 0 -1.5 -Infinity")),
+                 {":2:", "finite", "observation 0"}));
+  EXPECT_TRUE(Rejected("overflow.txt", Join(Replace(30, "1e400")), {":30:", "finite", "camera 2"}));
 }
 
 TEST(BalProblemLoad, TinyNumbersAreFine) {
@@ -448,9 +464,9 @@ TEST(BalProblemLoad, TinyNumbersAreFine) {
 TEST(BalProblemLoad, TrailingGarbage) {
   std::vector<std::string> lines = GoodLines();
   lines.push_back("garbage");
-  ExpectRejected("garbage.txt", Join(lines), {":59:", "end of file", "'garbage'"});
+  EXPECT_TRUE(Rejected("garbage.txt", Join(lines), {":59:", "end of file", "'garbage'"}));
   lines.back() = "0";
-  ExpectRejected("extra_number.txt", Join(lines), {":59:", "end of file", "'0'"});
+  EXPECT_TRUE(Rejected("extra_number.txt", Join(lines), {":59:", "end of file", "'0'"}));
 }
 
 TEST(BalProblemLoad, CorruptBz2) {

@@ -85,25 +85,34 @@ double MaxAbs(const std::vector<double>& v) {
   return m;
 }
 
-void ExpectClose(const Jacobians& analytic, const Jacobians& reference, double tolerance,
-                 const std::string& what) {
+// Residuals agree to 1e-10 relative; each Jacobian to `tolerance` relative
+// to its largest entry (the columns differ by orders of magnitude: d/dk2 is
+// tiny next to d/df).
+::testing::AssertionResult Close(const Jacobians& analytic, const Jacobians& reference,
+                                 double tolerance, const std::string& what) {
   for (int i = 0; i < 2; ++i) {
-    EXPECT_NEAR(analytic.residual[i], reference.residual[i],
-                1e-10 * std::max(1.0, std::abs(reference.residual[i])))
-        << what;
+    if (std::abs(analytic.residual[i] - reference.residual[i]) >
+        1e-10 * std::max(1.0, std::abs(reference.residual[i]))) {
+      return ::testing::AssertionFailure() << what << " residual " << i << ": "
+                                           << analytic.residual[i] << " vs "
+                                           << reference.residual[i];
+    }
   }
-  // Relative to the largest entry of each Jacobian (the columns differ by
-  // orders of magnitude: d/dk2 is tiny next to d/df).
   const double camera_scale = std::max(1.0, MaxAbs(reference.camera));
   for (size_t i = 0; i < reference.camera.size(); ++i) {
-    EXPECT_NEAR(analytic.camera[i], reference.camera[i], tolerance * camera_scale)
-        << what << " camera Jacobian entry " << i;
+    if (std::abs(analytic.camera[i] - reference.camera[i]) > tolerance * camera_scale) {
+      return ::testing::AssertionFailure() << what << " camera Jacobian entry " << i << ": "
+                                           << analytic.camera[i] << " vs " << reference.camera[i];
+    }
   }
   const double point_scale = std::max(1.0, MaxAbs(reference.point));
   for (size_t i = 0; i < reference.point.size(); ++i) {
-    EXPECT_NEAR(analytic.point[i], reference.point[i], tolerance * point_scale)
-        << what << " point Jacobian entry " << i;
+    if (std::abs(analytic.point[i] - reference.point[i]) > tolerance * point_scale) {
+      return ::testing::AssertionFailure() << what << " point Jacobian entry " << i << ": "
+                                           << analytic.point[i] << " vs " << reference.point[i];
+    }
   }
+  return ::testing::AssertionSuccess();
 }
 
 // A random camera (with a chosen rotation) and a point in front of it.
@@ -147,8 +156,8 @@ TEST(BalReprojectionError, JacobiansMatchAutoDiff) {
     const double ox = 100.0 * u(rng), oy = 100.0 * u(rng);
     BalReprojectionError analytic(ox, oy);
     ceres::AutoDiffCostFunction<BalFunctor, 2, 9, 3> autodiff(new BalFunctor(ox, oy));
-    ExpectClose(EvaluateCost(analytic, camera, point, 9), EvaluateCost(autodiff, camera, point, 9),
-                1e-9, "rotation " + std::to_string(rotation[0]));
+    EXPECT_TRUE(Close(EvaluateCost(analytic, camera, point, 9), EvaluateCost(autodiff, camera, point, 9),
+                1e-9, "rotation " + std::to_string(rotation[0])));
   }
 }
 
@@ -164,8 +173,8 @@ TEST(SsbaReprojectionError, JacobiansMatchAutoDiff) {
     SsbaReprojectionError analytic(camera[6], k1, k2, ox, oy);
     ceres::AutoDiffCostFunction<SsbaFunctor, 2, 6, 3> autodiff(
         new SsbaFunctor(camera[6], k1, k2, ox, oy));
-    ExpectClose(EvaluateCost(analytic, camera, point, 6), EvaluateCost(autodiff, camera, point, 6),
-                1e-9, "rotation " + std::to_string(rotation[0]));
+    EXPECT_TRUE(Close(EvaluateCost(analytic, camera, point, 6), EvaluateCost(autodiff, camera, point, 6),
+                1e-9, "rotation " + std::to_string(rotation[0])));
   }
 }
 
@@ -182,8 +191,8 @@ TEST(BalReprojectionError, JacobiansMatchNumericDiff) {
   BalReprojectionError analytic(10.0, -20.0);
   ceres::NumericDiffCostFunction<BalFunctor, ceres::CENTRAL, 2, 9, 3> numeric(
       new BalFunctor(10.0, -20.0));
-  ExpectClose(EvaluateCost(analytic, camera, point, 9), EvaluateCost(numeric, camera, point, 9),
-              1e-6, "numeric");
+  EXPECT_TRUE(Close(EvaluateCost(analytic, camera, point, 9), EvaluateCost(numeric, camera, point, 9),
+              1e-6, "numeric"));
 }
 
 TEST(BalReprojectionError, PartialJacobianRequests) {

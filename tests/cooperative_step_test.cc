@@ -156,25 +156,25 @@ void ExpectFirstStepMatchesDenseSolve(Options options) {
 }
 
 TEST(CooperativeStep, EliminatedScalesEqualDenseJointSolve) {
-  ExpectFirstStepMatchesDenseSolve(Options());
-  ExpectFirstStepMatchesDenseSolve(Options::Paper());
+  ASSERT_NO_FATAL_FAILURE(ExpectFirstStepMatchesDenseSolve(Options()));
+  ASSERT_NO_FATAL_FAILURE(ExpectFirstStepMatchesDenseSolve(Options::Paper()));
 }
 
 TEST(CooperativeStep, ExplicitScaleBlocksEqualDenseJointSolve) {
   for (Options options : {Options(), Options::Paper()}) {
     options.scale_handling = ScaleHandling::kExplicitBlocks;
-    ExpectFirstStepMatchesDenseSolve(options);
+    ASSERT_NO_FATAL_FAILURE(ExpectFirstStepMatchesDenseSolve(options));
   }
 }
 
 TEST(CooperativeStep, ReferenceConventionEliminatedEqualsDenseJointSolve) {
-  ExpectFirstStepMatchesDenseSolve(Options::Reference());
+  ASSERT_NO_FATAL_FAILURE(ExpectFirstStepMatchesDenseSolve(Options::Reference()));
 }
 
 TEST(CooperativeStep, ReferenceConventionExplicitEqualsDenseJointSolve) {
   Options options = Options::Reference();
   options.scale_handling = ScaleHandling::kExplicitBlocks;
-  ExpectFirstStepMatchesDenseSolve(options);
+  ASSERT_NO_FATAL_FAILURE(ExpectFirstStepMatchesDenseSolve(options));
 }
 
 // Records Ψ, f, h and the parameters of every iteration.
