@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "examples/comma_list.h"
 #include "ceres/types.h"
 #include "examples/ba_runner.h"
 #include "examples/bal/synthetic_scene.h"
@@ -60,16 +61,6 @@ namespace {
 
 using ceres_asker::bal::BalProblem;
 
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
 int Fail(const std::string& message) {
   std::fprintf(stderr, "bundle_adjuster: %s\n", message.c_str());
   return 1;
@@ -106,7 +97,7 @@ int main(int argc, char** argv) {
   if (FLAGS_num_threads < 1) return Fail("--num_threads must be >= 1");
 
   const std::vector<std::string> methods =
-      FLAGS_methods.empty() ? std::vector<std::string>{FLAGS_method} : Split(FLAGS_methods);
+      FLAGS_methods.empty() ? std::vector<std::string>{FLAGS_method} : ceres_asker::SplitCommaList(FLAGS_methods);
   for (const std::string& m : methods) {
     run.method = m;
     std::string error;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "examples/comma_list.h"
 #include "ceres_asker/options.h"
 #include "ceres_asker/solve.h"
 #include "ceres_asker/summary.h"
@@ -64,16 +65,6 @@ namespace {
 
 using ceres_asker::stereo::Image;
 using ceres_asker::stereo::StereoScene;
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 int Fail(const std::string& message) {
   std::fprintf(stderr, "stereo_demo: %s\n", message.c_str());
@@ -125,7 +116,7 @@ int main(int argc, char** argv) {
       !(FLAGS_smoothness_weight > 0)) {
     return Fail("--eta, --tau_data, --tau_reg and --smoothness_weight must be > 0");
   }
-  const std::vector<std::string> methods = Split(FLAGS_methods);
+  const std::vector<std::string> methods = ceres_asker::SplitCommaList(FLAGS_methods);
   std::vector<ceres_asker::Method> method_ids;
   for (const std::string& m : methods) {
     ceres_asker::Method id;
