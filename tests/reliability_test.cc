@@ -331,8 +331,12 @@ struct Projection {
 struct SmallBundle {
   static constexpr int kCameras = 5;
   static constexpr int kPoints = 60;
-  std::vector<double> cameras;
-  std::vector<double> points;
+  // All parameters in one array, cameras first or points first: the same
+  // problem at different addresses (Ceres lists parameter blocks by
+  // address).
+  std::vector<double> storage;
+  double* cameras = nullptr;
+  double* points = nullptr;
   SmoothTruncatedLoss loss{3.0};
   ceres::Problem problem{[] {
     ceres::Problem::Options o;
@@ -340,7 +344,10 @@ struct SmallBundle {
     return o;
   }()};
 
-  SmallBundle() {
+  explicit SmallBundle(bool points_first = false)
+      : storage(6 * kCameras + 3 * kPoints) {
+    cameras = storage.data() + (points_first ? 3 * kPoints : 0);
+    points = storage.data() + (points_first ? 0 : 6 * kCameras);
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     std::normal_distribution<double> noise(0.0, 0.5);
@@ -355,10 +362,12 @@ struct SmallBundle {
       c[5] = 8.0;
     }
     for (double& x : true_points) x = unit(rng);
-    cameras = true_cameras;
-    points = true_points;
-    for (double& x : cameras) x += 0.002 * unit(rng);
-    for (double& x : points) x += 0.02 * unit(rng);
+    for (int k = 0; k < 6 * kCameras; ++k) {
+      cameras[k] = true_cameras[k] + 0.002 * unit(rng);
+    }
+    for (int k = 0; k < 3 * kPoints; ++k) {
+      points[k] = true_points[k] + 0.02 * unit(rng);
+    }
     int k = 0;
     for (int i = 0; i < kCameras; ++i) {
       for (int j = 0; j < kPoints; ++j, ++k) {
@@ -399,8 +408,8 @@ Options BundleOptions(Method method, int num_threads,
   return options;
 }
 
-Outcome SolveBundle(Options options) {
-  SmallBundle b;
+Outcome SolveBundle(Options options, bool points_first = false) {
+  SmallBundle b(points_first);
   // An explicit ordering: without one Ceres orders the parameter blocks of
   // each group by their addresses (a std::set of pointers), so the rounding
   // would depend on where the problem happens to be allocated.
@@ -415,8 +424,8 @@ Outcome SolveBundle(Options options) {
   Summary summary;
   Solve(options, &b.problem, &summary);
   Outcome o;
-  o.cameras = b.cameras;
-  o.points = b.points;
+  o.cameras.assign(b.cameras, b.cameras + 6 * SmallBundle::kCameras);
+  o.points.assign(b.points, b.points + 3 * SmallBundle::kPoints);
   for (const IterationRecord& r : summary.iterations) o.iteration_costs.push_back(r.cost);
   o.final_cost = summary.final_cost;
   o.termination = summary.termination_type;
@@ -512,10 +521,10 @@ TEST(Concurrency, FourThreadsGiveTheSequentialResultBitForBit) {
   }
 }
 
-// Four different methods side by side. Method::kLmMoo is not among them: its
-// result depends on thread timing (see the disabled test below).
-TEST(Concurrency, FourThreadsWithDifferentMethodsGiveTheirSequentialResults) {
-  const Method methods[] = {Method::kAsker, Method::kIrls, Method::kGnc, Method::kCeres};
+// Five different methods side by side.
+TEST(Concurrency, FiveThreadsWithDifferentMethodsGiveTheirSequentialResults) {
+  const Method methods[] = {Method::kAsker, Method::kIrls, Method::kGnc, Method::kLmMoo,
+                            Method::kCeres};
   std::vector<Outcome> sequential;
   for (Method method : methods) {
     sequential.push_back(SolveBundle(BundleOptions(method, 1)));
@@ -539,15 +548,24 @@ TEST(Concurrency, FourThreadsWithDifferentMethodsGiveTheirSequentialResults) {
   }
 }
 
-// KNOWN ISSUE, disabled: LM-MOO from the same start does not always end at
-// the same bits (differences of ~1e-11 in the parameters). Run alone (one
-// test per process, as ctest does) it differs between the first and later
-// solves of the process; run after the other tests of this file it agrees.
-// Not the persistent Solve (the one-shot path differs the same way), not
-// Ceres' automatic ordering (SolveBundle gives an explicit one), valgrind
-// and ThreadSanitizer are clean. ASKER, IRLS and GNC are bit-repeatable in
-// the tests above. Run it with --gtest_also_run_disabled_tests.
-TEST(Concurrency, DISABLED_LmMooDoesNotDependOnThreadTiming) {
+// The problem's parameter blocks in the other order in memory: Ceres'
+// GetParameterBlocks lists them by address, and ceres_asker used to number
+// its tangent space in that order, so LM-MOO's gradient norms (sums over the
+// tangent space) rounded differently with where the arrays were allocated —
+// 1e-11 differences in the result that came and went with the heap's state.
+// Every method must give the same bits for both layouts.
+TEST(Repeatability, SameBitsWhateverTheParameterAddresses) {
+  for (Method method : {Method::kAsker, Method::kIrls, Method::kGnc, Method::kLmMoo}) {
+    const Outcome cameras_first = SolveBundle(BundleOptions(method, 1), false);
+    const Outcome points_first = SolveBundle(BundleOptions(method, 1), true);
+    ExpectARealRun(cameras_first);
+    ExpectIdentical(cameras_first, points_first, MethodToString(method));
+  }
+}
+
+// Was disabled until the cause above was found: busy threads change the
+// heap's state, hence where the problem's arrays are.
+TEST(Concurrency, LmMooDoesNotDependOnThreadTiming) {
   const Options options = BundleOptions(Method::kLmMoo, 1);
   const Outcome quiet = SolveBundle(options);
   ExpectARealRun(quiet);

@@ -15,10 +15,33 @@ namespace internal {
 
 ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
     : num_threads_(std::max(1, num_threads)) {
-  std::vector<double*> values;
-  problem.GetParameterBlocks(&values);
+  // Parameter blocks in order of first use by the residual blocks (which
+  // Ceres keeps in insertion order), not in GetParameterBlocks' order: that
+  // is by address, so every reduction over the tangent space (gradient
+  // norms, step norms) would round differently with where the user's arrays
+  // happen to be allocated. Blocks no residual uses go last.
+  std::vector<ceres::ResidualBlockId> ids;
+  problem.GetResidualBlocks(&ids);
+  std::vector<double*> all_values;
+  problem.GetParameterBlocks(&all_values);
   std::unordered_map<const double*, int> index_of;
-  index_of.reserve(values.size());
+  index_of.reserve(all_values.size());
+  std::vector<double*> values;
+  values.reserve(all_values.size());
+  std::vector<double*> values_of_block;
+  for (ceres::ResidualBlockId id : ids) {
+    problem.GetParameterBlocksForResidualBlock(id, &values_of_block);
+    for (double* v : values_of_block) {
+      if (index_of.emplace(v, static_cast<int>(values.size())).second) {
+        values.push_back(v);
+      }
+    }
+  }
+  for (double* v : all_values) {
+    if (index_of.emplace(v, static_cast<int>(values.size())).second) {
+      values.push_back(v);
+    }
+  }
   parameters_.resize(values.size());
   int plus_jacobian_size = 0;
   for (size_t j = 0; j < values.size(); ++j) {
@@ -36,12 +59,9 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
     if (!p.constant && p.manifold != nullptr) {
       plus_jacobian_size += p.size * p.tangent_size;
     }
-    index_of[values[j]] = static_cast<int>(j);
   }
   plus_jacobians_.assign(plus_jacobian_size, 0.0);
 
-  std::vector<ceres::ResidualBlockId> ids;
-  problem.GetResidualBlocks(&ids);
   blocks_.resize(ids.size());
   int total = 0;
   for (ceres::ResidualBlockId id : ids) {
@@ -54,7 +74,6 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   block_jacobian_pointers_.resize(total);
   int jacobian_size = 0;
   int next = 0;
-  std::vector<double*> values_of_block;
   for (size_t i = 0; i < ids.size(); ++i) {
     ResidualBlock& b = blocks_[i];
     b.id = ids[i];
