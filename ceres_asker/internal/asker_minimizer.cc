@@ -241,6 +241,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       }
 
       double new_f, new_h;
+      NoteTrialOutcome(acceptable);
       if (acceptable) {
         record.step_kind = StepKind::kCooperative;
         record.step_is_accepted = true;
@@ -264,6 +265,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         data_.RestoreState(state_);
         record.step_kind = StepKind::kRestoration;
         ++summary_->num_restoration_steps;
+        if (!EnsureJacobians()) return;  // ∇f at θ^t needs them
         PrepareRestoration();
         const RestorationResult r = ComputeRestorationStep(
             restoration_, filter_, options_.restoration_grid_size,

@@ -156,6 +156,7 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
         accepted = trial < current;
       }
       const double decrease = current - trial;
+      NoteTrialOutcome(accepted);
       if (accepted) {
         record.step_kind = StepKind::kIrls;
         record.step_is_accepted = true;

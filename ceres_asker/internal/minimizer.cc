@@ -63,9 +63,14 @@ bool Minimizer::Linearize() {
 
 bool Minimizer::EvaluateTrial() {
   const auto t = std::chrono::steady_clock::now();
-  const bool ok = data_.EvaluateTrial(nullptr);
+  const bool ok =
+      data_.EvaluateTrial(nullptr, step_solver_.fused() && last_trial_kept_);
   evaluation_time_ += SecondsSince(t);
   return ok;
+}
+
+bool Minimizer::EnsureJacobians() {
+  return data_.jacobians_valid() || Linearize();
 }
 
 StepStatus Minimizer::ComputeStep(double lambda, std::string* message) {

@@ -44,8 +44,16 @@ class Minimizer {
 
   // Re-linearises at the current parameters; on failure sets FAILURE.
   bool Linearize();
-  // Evaluates the trial residual norms at the current parameters.
+  // Evaluates the trial residual norms at the current parameters. When the
+  // step solver is fused and the last trial was kept, the trial's
+  // Jacobians are evaluated in the same pass: the next trial is then likely
+  // kept too, and Ceres' linearisation there reuses them instead of calling
+  // the cost functions again. NoteTrialOutcome() tells it what happened.
   bool EvaluateTrial();
+  void NoteTrialOutcome(bool kept) { last_trial_kept_ = kept; }
+  // Makes sure the Jacobian buffers hold the linearisation point's (after
+  // a refused speculative trial); on failure sets FAILURE.
+  bool EnsureJacobians();
   // Timed StepSolver::Compute.
   StepStatus ComputeStep(double lambda, std::string* message);
   // Computes a step, multiplying *lambda by `increase` after each failed
@@ -74,6 +82,7 @@ class Minimizer {
   double evaluation_time_ = 0.0;
   double solve_time_ = 0.0;
   double last_record_time_ = 0.0;
+  bool last_trial_kept_ = true;
 };
 
 // The method-specific minimisers.

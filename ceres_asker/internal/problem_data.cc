@@ -124,12 +124,15 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   }
 }
 
-bool ProblemData::Evaluate(bool with_jacobians, std::string* error) {
+bool ProblemData::Evaluate(bool trial, bool with_jacobians,
+                           std::string* error) {
   const int n = static_cast<int>(blocks_.size());
+  if (with_jacobians) jacobians_valid_ = false;
+  if (trial) trial_has_jacobians_ = false;
 #pragma omp parallel for num_threads(num_threads_) schedule(static)
   for (int i = 0; i < n; ++i) {
     const ResidualBlock& b = blocks_[i];
-    double* r = (with_jacobians ? residuals_.data() : trial_residuals_.data()) +
+    double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
                 b.residual_offset;
     double** jac =
         with_jacobians ? const_cast<double**>(b.jacobian_pointers.data()) : nullptr;
@@ -150,7 +153,7 @@ bool ProblemData::Evaluate(bool with_jacobians, std::string* error) {
         }
       }
     }
-    (with_jacobians ? squared_norms_ : trial_squared_norms_)[i] = sq;
+    (trial ? trial_squared_norms_ : squared_norms_)[i] = sq;
     block_ok_[i] = ok ? 1 : 0;
   }
   for (int i = 0; i < n; ++i) {
@@ -165,10 +168,17 @@ bool ProblemData::Evaluate(bool with_jacobians, std::string* error) {
       return false;
     }
   }
-  if (with_jacobians && !ComputePlusJacobians()) {
+  if (!with_jacobians) return true;
+  if (trial) {
+    // The Plus-Jacobians are computed where the linearisation is used.
+    trial_has_jacobians_ = true;
+    return true;
+  }
+  if (!ComputePlusJacobians()) {
     if (error != nullptr) *error = "Manifold::PlusJacobian failed";
     return false;
   }
+  jacobians_valid_ = true;
   return true;
 }
 
@@ -184,8 +194,12 @@ bool ProblemData::ComputePlusJacobians() {
 }
 
 void ProblemData::AdoptTrialResiduals() {
+  // Copied, not swapped: the step solver's cost functions keep pointers
+  // into the linearisation buffers.
   residuals_ = trial_residuals_;
   squared_norms_ = trial_squared_norms_;
+  jacobians_valid_ = trial_has_jacobians_;
+  trial_has_jacobians_ = false;
 }
 
 void ProblemData::SaveState(std::vector<double>* state) const {

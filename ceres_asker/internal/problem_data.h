@@ -78,11 +78,23 @@ class ProblemData {
   // Evaluates every residual block at the values currently in the parameter
   // arrays. Linearize() fills the linearisation buffers (residuals,
   // Jacobians, Plus-Jacobians) that the steps are computed from;
-  // EvaluateTrial() fills only the trial residual norms, so a refused trial
-  // leaves the linearisation intact. Both return false (and name the block
-  // in *error) if a cost function failed or produced a non-finite value.
-  bool Linearize(std::string* error) { return Evaluate(true, error); }
-  bool EvaluateTrial(std::string* error) { return Evaluate(false, error); }
+  // EvaluateTrial() fills the trial residuals and norms, so a refused trial
+  // leaves the linearisation's residuals intact. With with_jacobians it
+  // also writes the trial's Jacobians into the Jacobian buffers — a
+  // speculative linearisation, worth it when the trial is likely to be
+  // kept: AdoptTrialResiduals() then makes them the linearisation's, and a
+  // refused trial leaves jacobians_valid() false. Both return false (and
+  // name the block in *error) if a cost function failed or produced a
+  // non-finite value.
+  bool Linearize(std::string* error) { return Evaluate(false, true, error); }
+  bool EvaluateTrial(std::string* error, bool with_jacobians = false) {
+    return Evaluate(true, with_jacobians, error);
+  }
+  // Whether the Jacobian buffers hold the Jacobians at the linearisation
+  // point (the point of residuals()).
+  bool jacobians_valid() const { return jacobians_valid_; }
+  // For a linearisation computed elsewhere (see mutable_residuals()).
+  void SetJacobiansValid(bool valid) { jacobians_valid_ = valid; }
 
   const double* residuals(int block) const {
     return residuals_.data() + blocks_[block].residual_offset;
@@ -94,7 +106,7 @@ class ProblemData {
   }
   double* mutable_squared_norm(int block) { return &squared_norms_[block]; }
   // Copies the last trial's residuals and norms into the linearisation
-  // buffers (the Jacobians are left alone).
+  // buffers; the Jacobians are valid if the trial was evaluated with them.
   void AdoptTrialResiduals();
   // Plus-Jacobians of the manifold blocks at the current values.
   bool ComputePlusJacobians();
@@ -132,7 +144,7 @@ class ProblemData {
   double Cost(const std::vector<double>& squared_norms) const;
 
  private:
-  bool Evaluate(bool with_jacobians, std::string* error);
+  bool Evaluate(bool trial, bool with_jacobians, std::string* error);
 
   std::vector<ParameterBlock> parameters_;
   std::vector<ResidualBlock> blocks_;
@@ -152,6 +164,8 @@ class ProblemData {
   std::vector<double> trial_residuals_;
   std::vector<double> trial_squared_norms_;
   std::vector<char> block_ok_;
+  bool jacobians_valid_ = false;
+  bool trial_has_jacobians_ = false;
 };
 
 }  // namespace internal

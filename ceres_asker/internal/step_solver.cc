@@ -136,26 +136,31 @@ class LinearModelCost final : public ceres::CostFunction {
  private:
   // Fused linearisation: the user's residuals and Jacobians into the
   // ProblemData slots, then the block's model.
+  // When the buffers already hold this point's linearisation (evaluated
+  // speculatively with the trial), only the model is computed.
   bool Linearize(double const* const* parameters) const {
-    if (!user_cost_->Evaluate(parameters, r_, const_cast<double**>(raw_jacobians_))) {
-      return false;
+    if (solver_->evaluate_user_costs()) {
+      if (!user_cost_->Evaluate(parameters, r_,
+                                const_cast<double**>(raw_jacobians_))) {
+        return false;
+      }
+      const int p = num_residuals();
+      double sq = 0.0;
+      for (int k = 0; k < p; ++k) sq += r_[k] * r_[k];
+      if (!std::isfinite(sq)) return false;
+      // One finiteness test for all entries: a NaN or ±∞ makes the sum NaN
+      // or ±∞.
+      const std::vector<int32_t>& sizes = parameter_block_sizes();
+      double sum = 0.0;
+      for (int j = 0; j < num_user_blocks_; ++j) {
+        const double* J = raw_jacobians_[j];
+        if (J == nullptr) continue;
+        for (int e = 0; e < p * sizes[j]; ++e) sum += J[e];
+      }
+      if (!std::isfinite(sum)) return false;
+      *r2_ = sq;
     }
-    const int p = num_residuals();
-    double sq = 0.0;
-    for (int k = 0; k < p; ++k) sq += r_[k] * r_[k];
-    if (!std::isfinite(sq)) return false;
-    // One finiteness test for all entries: a NaN or ±∞ makes the sum NaN
-    // or ±∞.
-    const std::vector<int32_t>& sizes = parameter_block_sizes();
-    double sum = 0.0;
-    for (int j = 0; j < num_user_blocks_; ++j) {
-      const double* J = raw_jacobians_[j];
-      if (J == nullptr) continue;
-      for (int e = 0; e < p * sizes[j]; ++e) sum += J[e];
-    }
-    if (!std::isfinite(sum)) return false;
-    *r2_ = sq;
-    *solver_->mutable_model(block_) = solver_->modeler()->Model(block_, sq);
+    *solver_->mutable_model(block_) = solver_->modeler()->Model(block_, *r2_);
     return true;
   }
 
@@ -377,10 +382,16 @@ void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
     // A linearisation: at the start, or at a trial the method kept. (Other
     // Jacobian evaluations, e.g. of a projected line search on a refused
     // trial, change nothing.)
+    evaluate_user_costs_ = false;
     if (phase_ == Phase::kAccepted || phase_ == Phase::kStarting) {
       if (phase_ == Phase::kAccepted) ++offset_level_;
       phase_ = Phase::kSolving;
-      if (modeler_ != nullptr) data_->ComputePlusJacobians();
+      if (modeler_ != nullptr) {
+        data_->ComputePlusJacobians();
+        evaluate_user_costs_ = !data_->jacobians_valid();
+        // A failed evaluation ends the Solve, which invalidates them again.
+        data_->SetJacobiansValid(true);
+      }
     }
     return;
   }
@@ -514,6 +525,7 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
            phase_ == Phase::kEnded;
   });
   if (phase_ == Phase::kTrialReady) return StepStatus::kSuccess;
+  if (modeler_ != nullptr) data_->SetJacobiansValid(false);
   const bool converged = phase_ == Phase::kEnded &&
                          ceres_summary_.termination_type == ceres::CONVERGENCE;
   lock.unlock();

@@ -118,6 +118,10 @@ class StepSolver : public ceres::EvaluationCallback {
   }
   bool fused() const { return modeler_ != nullptr; }
   const BlockModeler* modeler() const { return modeler_; }
+  // Fused linearisation: whether this pass must call the user's cost
+  // functions (false when the ProblemData already holds the point's
+  // Jacobians, or for a Jacobian evaluation that is not a linearisation).
+  bool evaluate_user_costs() const { return evaluate_user_costs_; }
   ProblemData* mutable_data() const { return data_; }
 
   // Explicit scales: the current s, per robust block (the model's origin).
@@ -211,6 +215,7 @@ class StepSolver : public ceres::EvaluationCallback {
   // Persistent Solve (eliminated scales).
   bool persistent_ = false;
   const BlockModeler* modeler_ = nullptr;
+  bool evaluate_user_costs_ = true;
   double solve_lambda_ = 0.0;  // λ of the Solve in progress
   std::unique_ptr<Steering> steering_;
   std::atomic<Phase> phase_{Phase::kIdle};
