@@ -1,10 +1,13 @@
-# Tests of the Python result scripts (scripts/plot_results.py), run by ctest:
+# Tests of the Python result scripts (scripts/plot_results.py,
+# scripts/plot_stereo.py), run by ctest:
 #
 #   python.performance_profile   tests/python/test_performance_profile.py
 #   python.plot_results_smoke    tests/python/test_plot_results.py
+#   python.plot_stereo           tests/python/test_plot_stereo.py
 #
 # Included from tests/CMakeLists.txt. They need a Python 3 interpreter that
-# can import matplotlib and numpy (Debian: python3-matplotlib, python3-numpy),
+# can import matplotlib, numpy and Pillow (Debian: python3-matplotlib,
+# python3-numpy, python3-pil),
 # not the C++ binaries or ../shared, and take a few seconds. The interpreter
 # is CERES_ASKER_PYTHON if set, else the one find_package(Python3) finds, else
 # /usr/bin/python3 (a python3 earlier on PATH, e.g. pyenv's, may lack the
@@ -33,7 +36,7 @@ endif()
 set(_ceres_asker_python "")
 foreach(_candidate IN LISTS _ceres_asker_python_candidates)
   execute_process(
-    COMMAND "${_candidate}" -c "import matplotlib, numpy"
+    COMMAND "${_candidate}" -c "import matplotlib, numpy, PIL"
     RESULT_VARIABLE _ceres_asker_python_result
     OUTPUT_QUIET ERROR_QUIET
     TIMEOUT 60)
@@ -63,6 +66,10 @@ else()
   add_test(NAME python.plot_results_smoke
     COMMAND "${_ceres_asker_python}"
             "${CMAKE_CURRENT_LIST_DIR}/python/test_plot_results.py")
+  add_test(NAME python.plot_stereo
+    COMMAND "${_ceres_asker_python}"
+            "${CMAKE_CURRENT_LIST_DIR}/python/test_plot_stereo.py")
   set_tests_properties(python.performance_profile python.plot_results_smoke
+                       python.plot_stereo
     PROPERTIES ENVIRONMENT "${_ceres_asker_python_env}" TIMEOUT 120 LABELS python)
 endif()
