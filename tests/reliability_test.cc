@@ -62,7 +62,11 @@ uint64_t Bits(double x) {
 //               so it is a function of the point: a point evaluated again
 //               (a linearisation after an accepted trial) gives the same.
 
-enum class NanMode { kRegion, kScattered };
+//   kJacobianRegion: the residuals are finite everywhere, only the
+//               Jacobians are NaN where a > 1.5: a point there can be
+//               judged but not linearised.
+
+enum class NanMode { kRegion, kScattered, kJacobianRegion };
 
 constexpr double kNanRegionStart = 1.5;
 
@@ -90,6 +94,16 @@ class NanLineResidual final : public ceres::SizedCostFunction<1, 2> {
 
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     const double a = p[0][0], b = p[0][1];
+    if (mode_ == NanMode::kJacobianRegion) {
+      r[0] = a * x_ + b - y_;
+      if (J != nullptr && J[0] != nullptr) {
+        const bool nan = a > kNanRegionStart;
+        if (nan) counter_->nan_evaluations.fetch_add(1, std::memory_order_relaxed);
+        J[0][0] = nan ? std::numeric_limits<double>::quiet_NaN() : x_;
+        J[0][1] = nan ? std::numeric_limits<double>::quiet_NaN() : 1.0;
+      }
+      return true;
+    }
     if (IsNanPoint(a, b)) {
       counter_->nan_evaluations.fetch_add(1, std::memory_order_relaxed);
       r[0] = std::numeric_limits<double>::quiet_NaN();
@@ -172,7 +186,7 @@ void ExpectUsableAndFinite(NanLineProblem& m, const Summary& summary, NanMode mo
     EXPECT_TRUE(std::isfinite(r.cost)) << "iteration " << r.iteration;
     EXPECT_TRUE(std::isfinite(r.best_cost)) << "iteration " << r.iteration;
   }
-  if (mode == NanMode::kRegion) EXPECT_LE(m.ab[0], kNanRegionStart);
+  if (mode != NanMode::kScattered) EXPECT_LE(m.ab[0], kNanRegionStart);
   // The NaN path was really taken.
   EXPECT_GT(m.counter.nan_evaluations.load(), 0);
 }
@@ -198,8 +212,30 @@ TEST(NanResiduals, EveryMethodEndsUsableAndFiniteWithScatteredNanPoints) {
   }
 }
 
+// A point whose Jacobian is not finite cannot be a linearisation point: the
+// methods must not move there (a trial evaluated with its Jacobians is
+// refused; one evaluated without them and kept is linearised at once, and
+// refused when that fails), and nothing non-finite reaches the result.
+TEST(NanJacobians, EveryMethodStaysWhereItCanLinearise) {
+  for (Method method : kRobustMethods) {
+    SCOPED_TRACE(MethodToString(method));
+    NanLineProblem m(NanMode::kJacobianRegion);
+    Summary summary;
+    Solve(NanOptions(method), &m.problem, &summary);
+    EXPECT_TRUE(summary.IsSolutionUsable())
+        << ceres::TerminationTypeToString(summary.termination_type) << ": "
+        << summary.message;
+    EXPECT_TRUE(std::isfinite(m.ab[0]) && std::isfinite(m.ab[1]));
+    EXPECT_LE(m.ab[0], kNanRegionStart);
+    EXPECT_GT(m.ab[0], 1.0);
+    EXPECT_EQ(summary.final_cost, ProblemCost(&m.problem));
+    EXPECT_LT(summary.final_cost, summary.initial_cost);
+    EXPECT_GT(m.counter.nan_evaluations.load(), 0);
+  }
+}
+
 TEST(NanResiduals, ExplicitScaleBlocksSurvive) {
-  for (NanMode mode : {NanMode::kRegion, NanMode::kScattered}) {
+  for (NanMode mode : {NanMode::kRegion, NanMode::kScattered, NanMode::kJacobianRegion}) {
     NanLineProblem m(mode);
     Options options = NanOptions(Method::kAsker);
     options.scale_handling = ScaleHandling::kExplicitBlocks;
@@ -207,7 +243,9 @@ TEST(NanResiduals, ExplicitScaleBlocksSurvive) {
     Solve(options, &m.problem, &summary);
     EXPECT_EQ(summary.scale_handling, ScaleHandling::kExplicitBlocks);
     ExpectUsableAndFinite(m, summary, mode,
-                          mode == NanMode::kRegion ? "explicit, region" : "explicit, scattered");
+                          mode == NanMode::kRegion      ? "explicit, region"
+                          : mode == NanMode::kScattered ? "explicit, scattered"
+                                                        : "explicit, Jacobian region");
   }
 }
 

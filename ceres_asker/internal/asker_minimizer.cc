@@ -241,6 +241,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       }
 
       double new_f, new_h;
+      if (acceptable && !LinearizeTrial()) {
+        if (terminated_) return;
+        acceptable = false;
+      }
       NoteTrialOutcome(acceptable);
       if (acceptable) {
         record.step_kind = StepKind::kCooperative;
@@ -252,11 +256,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         lambda = std::max(lambda / options_.lambda_decrease, options_.min_lambda);
         lambda_h *= options_.lambda_h_decrease;
         step_solver_.Accept();
-        if (step_solver_.fused()) {
-          data_.AdoptTrialResiduals();  // Ceres linearises here next
-        } else if (!Linearize()) {
-          return;  // a finite trial that fails with Jacobians
-        }
+        // Fused: Ceres linearises here next, with the trial's Jacobians.
+        if (step_solver_.fused()) data_.AdoptTrialResiduals();
         current_cost_ = data_.Cost(data_.squared_norms());
         data_.SaveState(&state_);
       } else {

@@ -155,17 +155,18 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
         trial = LevelCost(data_.trial_squared_norms(), accept_level());
         accepted = trial < current;
       }
+      if (accepted && !LinearizeTrial()) {
+        if (terminated_) return;
+        accepted = false;
+      }
       const double decrease = current - trial;
       NoteTrialOutcome(accepted);
       if (accepted) {
         record.step_kind = StepKind::kIrls;
         record.step_is_accepted = true;
         step_solver_.Accept();
-        if (step_solver_.fused()) {
-          data_.AdoptTrialResiduals();  // Ceres linearises here next
-        } else if (!Linearize()) {
-          return;
-        }
+        // Fused: Ceres linearises here next, with the trial's Jacobians.
+        if (step_solver_.fused()) data_.AdoptTrialResiduals();
         data_.SaveState(&state_);
         current = trial;
         current_cost_ = data_.Cost(data_.squared_norms());

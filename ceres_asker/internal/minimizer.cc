@@ -73,6 +73,31 @@ bool Minimizer::EnsureJacobians() {
   return data_.jacobians_valid() || Linearize();
 }
 
+bool Minimizer::LinearizeTrial() {
+  const auto t = std::chrono::steady_clock::now();
+  bool ok = true;
+  if (step_solver_.fused()) {
+    // The trial's residuals are evaluated again with the Jacobians (the
+    // same values: the evaluation is deterministic); AdoptTrialResiduals()
+    // then makes them the linearisation. A failure leaves the Jacobians
+    // invalid, which the restoration and the next Solve repair.
+    ok = data_.trial_has_jacobians() || data_.EvaluateTrial(nullptr, true);
+  } else if (!data_.Linearize(nullptr)) {
+    // The buffers now hold a partial evaluation at the trial: re-linearise
+    // at the current point. (The step solver does not read the parameters
+    // while it waits for the decision.)
+    ok = false;
+    data_.RestoreState(state_);
+    if (!data_.Linearize(nullptr)) {
+      SetTermination(ceres::FAILURE,
+                     "The linearisation point can no longer be evaluated. "
+                     "The best iterate is in the problem.");
+    }
+  }
+  evaluation_time_ += SecondsSince(t);
+  return ok;
+}
+
 StepStatus Minimizer::ComputeStep(double lambda, std::string* message) {
   const auto t = std::chrono::steady_clock::now();
   const StepStatus status = step_solver_.Compute(

@@ -54,6 +54,13 @@ class Minimizer {
   // Makes sure the Jacobian buffers hold the linearisation point's (after
   // a refused speculative trial); on failure sets FAILURE.
   bool EnsureJacobians();
+  // A trial the method would keep must be a point the next step can be
+  // computed from: evaluates its Jacobians (unless the speculative pass
+  // has), into the buffers the next step uses. Returns false if they
+  // cannot be evaluated or are not finite; the trial must then be refused
+  // (as Ceres refuses a step whose cost cannot be evaluated), and the
+  // linearisation at the current point is what the buffers hold again.
+  bool LinearizeTrial();
   // Timed StepSolver::Compute.
   StepStatus ComputeStep(double lambda, std::string* message);
   // Computes a step, multiplying *lambda by `increase` after each failed

@@ -95,6 +95,8 @@ class ProblemData {
   bool jacobians_valid() const { return jacobians_valid_; }
   // For a linearisation computed elsewhere (see mutable_residuals()).
   void SetJacobiansValid(bool valid) { jacobians_valid_ = valid; }
+  // Whether the last EvaluateTrial() evaluated (finite) Jacobians.
+  bool trial_has_jacobians() const { return trial_has_jacobians_; }
 
   const double* residuals(int block) const {
     return residuals_.data() + blocks_[block].residual_offset;
