@@ -95,7 +95,11 @@ struct Options {
   /// --- ASKER (paper §5, supplement §10–13) ---------------------------------
 
   /// s_i starts here, i.e. σ_i = 1 + s_i² = 26: the kernels are widened so
-  /// much that the problem is nearly convex. Supplement §11.2: s0 ≥ 3 works.
+  /// much that the problem is nearly convex. Supplement §11.2: s0 ≥ 3 works
+  /// (for bundle adjustment). The kernel's threshold τ acts like σ0·τ at the
+  /// start: when all residuals lie within a few τ (e.g. dense stereo over a
+  /// bounded disparity range), a large s0 forgets a good start; there
+  /// σ0·τ ≈ 2τ (s0 = 1) measured best (docs/STEREO.md).
   double initial_scale = 5.0;
 
   /// Weights of f and h in the cooperative step, eq. 12 (μ_f + μ_h = 1).
