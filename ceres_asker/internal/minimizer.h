@@ -46,9 +46,9 @@ class Minimizer {
   bool Linearize();
   // Evaluates the trial residual norms at the current parameters. When the
   // step solver is fused and the last trial was kept, the trial's
-  // Jacobians are evaluated in the same pass: the next trial is then likely
-  // kept too, and Ceres' linearisation there reuses them instead of calling
-  // the cost functions again. NoteTrialOutcome() tells it what happened.
+  // Jacobians are evaluated in the same pass: this one is then likely kept
+  // too, and its Jacobians are the next linearisation's without a second
+  // call of the cost functions. NoteTrialOutcome() tells it what happened.
   bool EvaluateTrial();
   void NoteTrialOutcome(bool kept) { last_trial_kept_ = kept; }
   // Makes sure the Jacobian buffers hold the linearisation point's (after

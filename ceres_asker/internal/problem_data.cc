@@ -169,16 +169,11 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
     }
   }
   if (!with_jacobians) return true;
-  if (trial) {
-    // The Plus-Jacobians are computed where the linearisation is used.
-    trial_has_jacobians_ = true;
-    return true;
-  }
   if (!ComputePlusJacobians()) {
     if (error != nullptr) *error = "Manifold::PlusJacobian failed";
     return false;
   }
-  jacobians_valid_ = true;
+  (trial ? trial_has_jacobians_ : jacobians_valid_) = true;
   return true;
 }
 

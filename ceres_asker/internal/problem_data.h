@@ -90,23 +90,15 @@ class ProblemData {
   bool EvaluateTrial(std::string* error, bool with_jacobians = false) {
     return Evaluate(true, with_jacobians, error);
   }
-  // Whether the Jacobian buffers hold the Jacobians at the linearisation
-  // point (the point of residuals()).
+  // Whether the Jacobian (and Plus-Jacobian) buffers hold the Jacobians at
+  // the linearisation point (the point of residuals()).
   bool jacobians_valid() const { return jacobians_valid_; }
-  // For a linearisation computed elsewhere (see mutable_residuals()).
-  void SetJacobiansValid(bool valid) { jacobians_valid_ = valid; }
   // Whether the last EvaluateTrial() evaluated (finite) Jacobians.
   bool trial_has_jacobians() const { return trial_has_jacobians_; }
 
   const double* residuals(int block) const {
     return residuals_.data() + blocks_[block].residual_offset;
   }
-  // For a linearisation computed elsewhere (the step solver's fused
-  // evaluation): the block's slots in the linearisation buffers.
-  double* mutable_residuals(int block) {
-    return residuals_.data() + blocks_[block].residual_offset;
-  }
-  double* mutable_squared_norm(int block) { return &squared_norms_[block]; }
   // Copies the last trial's residuals and norms into the linearisation
   // buffers; the Jacobians are valid if the trial was evaluated with them.
   void AdoptTrialResiduals();

@@ -49,14 +49,13 @@ class LinearModelCost final : public ceres::CostFunction {
       : solver_(solver), block_(block), with_scale_(with_scale) {
     ProblemData* data = solver->mutable_data();
     const ResidualBlock& b = data->residual_blocks()[block];
-    user_cost_ = b.cost_function;
     num_user_blocks_ = static_cast<int>(b.parameter_blocks.size());
-    r_ = data->mutable_residuals(block);
-    r2_ = data->mutable_squared_norm(block);
+    r_ = data->residuals(block);
+    r2_ = &data->squared_norms()[block];
     raw_jacobians_ = b.jacobian_pointers.data();
     robust_index_ = b.robust_index;
     set_num_residuals(b.num_residuals);
-    *mutable_parameter_block_sizes() = user_cost_->parameter_block_sizes();
+    *mutable_parameter_block_sizes() = b.cost_function->parameter_block_sizes();
     if (with_scale) mutable_parameter_block_sizes()->push_back(1);
   }
 
@@ -73,8 +72,12 @@ class LinearModelCost final : public ceres::CostFunction {
           std::fill(residuals, residuals + p, 0.0);
           return true;
         }
-      } else if (solver_->fused() && !Linearize(parameters)) {
-        return false;
+      } else if (solver_->fused()) {
+        // A linearisation: the ProblemData holds this point's residuals
+        // and Jacobians; the block's model is computed here, in Ceres'
+        // parallel loop.
+        *solver_->mutable_model(block_) =
+            solver_->modeler()->Model(block_, *r2_);
       }
     }
     const BlockModel& m = solver_->model(block_);
@@ -134,43 +137,12 @@ class LinearModelCost final : public ceres::CostFunction {
   }
 
  private:
-  // Fused linearisation: the user's residuals and Jacobians into the
-  // ProblemData slots, then the block's model.
-  // When the buffers already hold this point's linearisation (evaluated
-  // speculatively with the trial), only the model is computed.
-  bool Linearize(double const* const* parameters) const {
-    if (solver_->evaluate_user_costs()) {
-      if (!user_cost_->Evaluate(parameters, r_,
-                                const_cast<double**>(raw_jacobians_))) {
-        return false;
-      }
-      const int p = num_residuals();
-      double sq = 0.0;
-      for (int k = 0; k < p; ++k) sq += r_[k] * r_[k];
-      if (!std::isfinite(sq)) return false;
-      // One finiteness test for all entries: a NaN or ±∞ makes the sum NaN
-      // or ±∞.
-      const std::vector<int32_t>& sizes = parameter_block_sizes();
-      double sum = 0.0;
-      for (int j = 0; j < num_user_blocks_; ++j) {
-        const double* J = raw_jacobians_[j];
-        if (J == nullptr) continue;
-        for (int e = 0; e < p * sizes[j]; ++e) sum += J[e];
-      }
-      if (!std::isfinite(sum)) return false;
-      *r2_ = sq;
-    }
-    *solver_->mutable_model(block_) = solver_->modeler()->Model(block_, *r2_);
-    return true;
-  }
-
   const StepSolver* solver_;
   int block_;
   bool with_scale_;
-  const ceres::CostFunction* user_cost_ = nullptr;
   int num_user_blocks_ = 0;
-  double* r_ = nullptr;
-  double* r2_ = nullptr;
+  const double* r_ = nullptr;
+  const double* r2_ = nullptr;
   double* const* raw_jacobians_ = nullptr;
   int robust_index_ = -1;
 };
@@ -382,16 +354,9 @@ void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
     // A linearisation: at the start, or at a trial the method kept. (Other
     // Jacobian evaluations, e.g. of a projected line search on a refused
     // trial, change nothing.)
-    evaluate_user_costs_ = false;
     if (phase_ == Phase::kAccepted || phase_ == Phase::kStarting) {
       if (phase_ == Phase::kAccepted) ++offset_level_;
       phase_ = Phase::kSolving;
-      if (modeler_ != nullptr) {
-        data_->ComputePlusJacobians();
-        evaluate_user_costs_ = !data_->jacobians_valid();
-        // A failed evaluation ends the Solve, which invalidates them again.
-        data_->SetJacobiansValid(true);
-      }
     }
     return;
   }
@@ -515,6 +480,15 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
       worker_.join();
       lock.lock();
     }
+    if (modeler_ != nullptr && !data_->jacobians_valid()) {
+      // After a refused speculative trial: the Solve's first linearisation
+      // needs the Jacobians at its start.
+      std::string error;
+      if (!data_->Linearize(&error)) {
+        if (message != nullptr) *message = error;
+        return StepStatus::kLinearSolverFailure;
+      }
+    }
     // Ceres may evaluate the starting point's cost before linearising it;
     // only residual evaluations after a linearisation are trials.
     phase_ = Phase::kStarting;
@@ -525,7 +499,6 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
            phase_ == Phase::kEnded;
   });
   if (phase_ == Phase::kTrialReady) return StepStatus::kSuccess;
-  if (modeler_ != nullptr) data_->SetJacobiansValid(false);
   const bool converged = phase_ == Phase::kEnded &&
                          ceres_summary_.termination_type == ceres::CONVERGENCE;
   lock.unlock();

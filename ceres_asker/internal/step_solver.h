@@ -74,9 +74,9 @@ struct BlockModel {
 
 // Computes one block's model from its squared residual norm at the
 // linearisation point. A method whose per-block coefficients depend only on
-// the block itself provides one, and the step solver then evaluates the
-// user's cost functions inside Ceres' own (parallel) Jacobian evaluation
-// instead of in a separate pass: see StepSolver::SetModeler.
+// the block itself provides one, and the step solver then computes the
+// models inside Ceres' own (parallel) Jacobian evaluation instead of in a
+// separate pass: see StepSolver::SetModeler.
 class BlockModeler {
  public:
   virtual ~BlockModeler() = default;
@@ -109,19 +109,17 @@ class StepSolver : public ceres::EvaluationCallback {
   std::vector<double>& scale_prior_offset() { return prior_g_; }
   bool explicit_scales() const { return explicit_scales_; }
   // With a modeler (persistent Solve only; not owned), Ceres' linearisation
-  // evaluates the user's cost function of each block, stores its residuals
-  // and Jacobians in the ProblemData's linearisation buffers and its model
-  // in models(): the method must then not linearise itself after Accept()
-  // (ProblemData::AdoptTrialResiduals() gives it the new point's residuals).
+  // computes each block's model into models() from the ProblemData's
+  // linearisation buffers, which the method fills before Accept() by
+  // evaluating the kept trial with its Jacobians and
+  // ProblemData::AdoptTrialResiduals(). A Solve that starts where they are
+  // not valid (after a refused speculative trial) re-linearises first.
   void SetModeler(const BlockModeler* modeler) {
     modeler_ = persistent_ ? modeler : nullptr;
   }
   bool fused() const { return modeler_ != nullptr; }
   const BlockModeler* modeler() const { return modeler_; }
-  // Fused linearisation: whether this pass must call the user's cost
-  // functions (false when the ProblemData already holds the point's
-  // Jacobians, or for a Jacobian evaluation that is not a linearisation).
-  bool evaluate_user_costs() const { return evaluate_user_costs_; }
+
   ProblemData* mutable_data() const { return data_; }
 
   // Explicit scales: the current s, per robust block (the model's origin).
@@ -215,7 +213,6 @@ class StepSolver : public ceres::EvaluationCallback {
   // Persistent Solve (eliminated scales).
   bool persistent_ = false;
   const BlockModeler* modeler_ = nullptr;
-  bool evaluate_user_costs_ = true;
   double solve_lambda_ = 0.0;  // λ of the Solve in progress
   std::unique_ptr<Steering> steering_;
   std::atomic<Phase> phase_{Phase::kIdle};
