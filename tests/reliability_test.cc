@@ -598,6 +598,9 @@ TEST(Repeatability, SameBitsWhateverTheParameterAddresses) {
     const Outcome points_first = SolveBundle(BundleOptions(method, 1), true);
     ExpectARealRun(cameras_first);
     ExpectIdentical(cameras_first, points_first, MethodToString(method));
+    ASSERT_FALSE(points_first.iteration_costs.empty());
+    EXPECT_EQ(Bits(cameras_first.final_cost), Bits(points_first.final_cost))
+        << MethodToString(method);
   }
 }
 
