@@ -535,6 +535,24 @@ TEST(Repeatability, SameStartSameBitsWithTwoThreads) {
   }
 }
 
+// One SolveBundle per element, each on its own thread, all started together
+// so that the solves really overlap.
+std::vector<Outcome> SolveBundlesConcurrently(const std::vector<Options>& options) {
+  const int n = static_cast<int>(options.size());
+  std::vector<Outcome> outcomes(n);
+  std::atomic<int> ready{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < n; ++t) {
+    threads.emplace_back([&, t] {
+      ready.fetch_add(1);
+      while (ready.load() < n) std::this_thread::yield();
+      outcomes[t] = SolveBundle(options[t]);
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  return outcomes;
+}
+
 TEST(Concurrency, FourThreadsGiveTheSequentialResultBitForBit) {
   const Options options = BundleOptions(Method::kAsker, 1);
   const Outcome sequential = SolveBundle(options);
@@ -542,18 +560,9 @@ TEST(Concurrency, FourThreadsGiveTheSequentialResultBitForBit) {
   ASSERT_FALSE(sequential.iteration_costs.empty());
 
   constexpr int kThreads = 4;
-  std::vector<Outcome> outcomes(kThreads);
-  std::atomic<int> ready{0};
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&, t] {
-      // Start together, so that the solves really overlap.
-      ready.fetch_add(1);
-      while (ready.load() < kThreads) std::this_thread::yield();
-      outcomes[t] = SolveBundle(options);
-    });
-  }
-  for (std::thread& thread : threads) thread.join();
+  const std::vector<Outcome> outcomes =
+      SolveBundlesConcurrently(std::vector<Options>(kThreads, options));
+  ASSERT_EQ(outcomes.size(), static_cast<size_t>(kThreads));
   for (int t = 0; t < kThreads; ++t) {
     ExpectIdentical(sequential, outcomes[t], "thread " + std::to_string(t));
   }
@@ -570,17 +579,10 @@ TEST(Concurrency, FiveThreadsWithDifferentMethodsGiveTheirSequentialResults) {
     ASSERT_FALSE(sequential.back().iteration_costs.empty());
   }
   const int n = static_cast<int>(sequential.size());
-  std::vector<Outcome> outcomes(n);
-  std::atomic<int> ready{0};
-  std::vector<std::thread> threads;
-  for (int t = 0; t < n; ++t) {
-    threads.emplace_back([&, t] {
-      ready.fetch_add(1);
-      while (ready.load() < n) std::this_thread::yield();
-      outcomes[t] = SolveBundle(BundleOptions(methods[t], 1));
-    });
-  }
-  for (std::thread& thread : threads) thread.join();
+  std::vector<Options> options;
+  for (Method method : methods) options.push_back(BundleOptions(method, 1));
+  const std::vector<Outcome> outcomes = SolveBundlesConcurrently(options);
+  ASSERT_EQ(outcomes.size(), static_cast<size_t>(n));
   for (int t = 0; t < n; ++t) {
     ExpectIdentical(sequential[t], outcomes[t], MethodToString(methods[t]));
   }

@@ -119,19 +119,16 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       return;
     }
     const double c = ScaleCurvature(lambda_h) + lambda;
-    const std::vector<double>& jd = step_solver_.jacobian_times_delta();
-    for (int k = 0; k < data_.num_robust(); ++k) {
+    const int n = data_.num_robust();
+#pragma omp parallel for num_threads(data_.num_threads()) schedule(static)
+    for (int k = 0; k < n; ++k) {
       const int i = data_.robust_blocks()[k];
-      const ResidualBlock& b = data_.residual_blocks()[i];
       const double alpha = step_solver_.model(i).alpha;
       const double s = scales_[k];
       const double sigma = 1.0 + s * s;
       const double b_coef = -2.0 * s / sigma * alpha;
       const double r2 = data_.squared_norm(i);
-      const double* r = data_.residuals(i);
-      const double* rjd = jd.data() + b.residual_offset;
-      double r_jd = 0.0;
-      for (int e = 0; e < b.num_residuals; ++e) r_jd += r[e] * rjd[e];
+      const double r_jd = step_solver_.ResidualDotJacobianDelta(i);
       const double bt_u = b_coef * alpha * (r2 + r_jd);
       const double d = b_coef * b_coef * r2 + c;
       trial_scales_[k] = s - (bt_u + kappa_ * s) / d;

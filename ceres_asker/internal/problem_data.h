@@ -104,9 +104,6 @@ class ProblemData {
   void AdoptTrialResiduals();
   // Plus-Jacobians of the manifold blocks at the current values.
   bool ComputePlusJacobians();
-  const double* jacobian(int block, int k) const {
-    return blocks_[block].jacobian_pointers[k];
-  }
   const double* plus_jacobian(int parameter_block) const {
     return plus_jacobians_.data() +
            parameters_[parameter_block].plus_jacobian_offset;

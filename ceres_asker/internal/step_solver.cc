@@ -47,7 +47,7 @@ class LinearModelCost final : public ceres::CostFunction {
  public:
   LinearModelCost(const StepSolver* solver, int block, bool with_scale)
       : solver_(solver), block_(block), with_scale_(with_scale) {
-    ProblemData* data = solver->mutable_data();
+    const ProblemData* data = &solver->data();
     const ResidualBlock& b = data->residual_blocks()[block];
     num_user_blocks_ = static_cast<int>(b.parameter_blocks.size());
     r_ = data->residuals(block);
@@ -247,7 +247,6 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   tangent_delta_.assign(data->tangent_size(), 0.0);
   ambient_delta_.assign(data->ambient_size(), 0.0);
   scale_delta_.assign(num_robust, 0.0);
-  j_delta_.assign(data->num_residuals(), 0.0);
 
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -574,14 +573,30 @@ StepStatus StepSolver::FinishStep(const std::vector<double>& state,
     state_ = nullptr;
     return StepStatus::kInvalidStep;
   }
-  const int num_blocks = static_cast<int>(data_->residual_blocks().size());
-#pragma omp parallel for num_threads(data_->num_threads()) schedule(static)
-  for (int i = 0; i < num_blocks; ++i) {
-    JacobianTimesDelta(*data_, i, ambient_delta_.data(),
-                       j_delta_.data() +
-                           data_->residual_blocks()[i].residual_offset);
-  }
   return StepStatus::kSuccess;
+}
+
+double StepSolver::ResidualDotJacobianDelta(int block) const {
+  // Row by row, each row's J δ summed over the parameter blocks in order:
+  // the same arithmetic as JacobianTimesDelta followed by the dot product.
+  const ResidualBlock& b = data_->residual_blocks()[block];
+  const double* r = data_->residuals(block);
+  double dot = 0.0;
+  for (int row = 0; row < b.num_residuals; ++row) {
+    double jd = 0.0;
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      const double* J = b.jacobian_pointers[k];
+      if (J == nullptr) continue;
+      const ParameterBlock& p = data_->parameters()[b.parameter_blocks[k]];
+      const double* u = ambient_delta_.data() + p.state_offset;
+      const double* Jr = J + row * p.size;
+      double sum = 0.0;
+      for (int c = 0; c < p.size; ++c) sum += Jr[c] * u[c];
+      jd += sum;
+    }
+    dot += r[row] * jd;
+  }
+  return dot;
 }
 
 }  // namespace internal

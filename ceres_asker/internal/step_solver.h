@@ -120,14 +120,13 @@ class StepSolver : public ceres::EvaluationCallback {
   bool fused() const { return modeler_ != nullptr; }
   const BlockModeler* modeler() const { return modeler_; }
 
-  ProblemData* mutable_data() const { return data_; }
 
   // Explicit scales: the current s, per robust block (the model's origin).
   void SetScales(const std::vector<double>& scales) { scale_origin_ = scales; }
 
   // Solves the model at the linearisation point `state` (which the parameter
   // arrays hold on entry) with damping λ. On kSuccess the parameter arrays
-  // hold the trial point, tangent_delta() is δ and (explicit scales)
+  // hold the trial point and (explicit scales)
   // scale_delta() is Δs. Otherwise the parameter arrays hold `state` again.
   // max_relative_block_step > 0 refuses steps that move a block by more than
   // that times max(1, ‖block‖).
@@ -142,10 +141,11 @@ class StepSolver : public ceres::EvaluationCallback {
   void Reject();
   void Finish();
 
-  const std::vector<double>& tangent_delta() const { return tangent_delta_; }
   const std::vector<double>& scale_delta() const { return scale_delta_; }
-  // J_i δ of the last step (at the linearisation point), per residual.
-  const std::vector<double>& jacobian_times_delta() const { return j_delta_; }
+  // r_iᵀ J_i δ of the last step for residual block i, both at the
+  // linearisation point (ASKER's back-substitution of the scales needs no
+  // more of J δ). Thread-safe for different blocks.
+  double ResidualDotJacobianDelta(int block) const;
 
   const ceres::Solver::Summary& last_ceres_summary() const {
     return ceres_summary_;
@@ -207,7 +207,6 @@ class StepSolver : public ceres::EvaluationCallback {
   std::vector<double> tangent_delta_;
   std::vector<double> ambient_delta_;
   std::vector<double> scale_delta_;
-  std::vector<double> j_delta_;
   ceres::Solver::Summary ceres_summary_;
 
   // Persistent Solve (eliminated scales).
