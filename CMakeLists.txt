@@ -36,6 +36,7 @@ add_library(ceres_asker
   ceres_asker/internal/baseline_minimizers.cc
   ceres_asker/internal/filter.cc
   ceres_asker/internal/minimizer.cc
+  ceres_asker/internal/normal_equations_solver.cc
   ceres_asker/internal/options.cc
   ceres_asker/internal/problem_data.cc
   ceres_asker/internal/restoration.cc
@@ -49,7 +50,16 @@ target_compile_features(ceres_asker PUBLIC cxx_std_17)
 target_include_directories(ceres_asker PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(ceres_asker PUBLIC Ceres::ceres PRIVATE OpenMP::OpenMP_CXX)
+# CHOLMOD factors the native step solver's reduced system. It is the
+# SuiteSparse Ceres itself is built with; Ceres' package defines the target.
+if(NOT TARGET SuiteSparse::CHOLMOD)
+  find_package(SuiteSparse COMPONENTS CHOLMOD)
+endif()
+if(NOT TARGET SuiteSparse::CHOLMOD)
+  message(FATAL_ERROR "CHOLMOD (SuiteSparse) was not found: install libsuitesparse-dev")
+endif()
+target_link_libraries(ceres_asker PUBLIC Ceres::ceres
+  PRIVATE OpenMP::OpenMP_CXX SuiteSparse::CHOLMOD)
 set_target_properties(ceres_asker PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   POSITION_INDEPENDENT_CODE ON)

@@ -46,7 +46,27 @@ enum class ScaleHandling {
   kExplicitBlocks,
 };
 
+/// What solves the linear system of each step (every method but kCeres;
+/// with ScaleHandling::kExplicitBlocks it is always kCeres).
+enum class StepLinearSolver {
+  /// ceres_asker's own normal equations, read straight from the user's
+  /// Jacobians: for the Schur linear solvers (SPARSE_SCHUR, DENSE_SCHUR) the
+  /// parameter blocks Ceres would eliminate (the first group of
+  /// solver_options.linear_solver_ordering, or an independent set chosen as
+  /// Ceres chooses it) are eliminated block by block and CHOLMOD factors the
+  /// rest; for SPARSE_NORMAL_CHOLESKY and DENSE_NORMAL_CHOLESKY CHOLMOD
+  /// factors the whole system. One pass over the residual blocks per step
+  /// and no second copy of the problem. Where it does not apply (bounds on
+  /// a parameter, another linear_solver_type, an ordering whose first group
+  /// is not an independent set) kCeres is used; Summary says which ran.
+  kNative,
+  /// Each step is a ceres::Solve of a shadow problem holding the linear
+  /// model: every linear solver, preconditioner and bound Ceres supports.
+  kCeres,
+};
+
 const char* MethodToString(Method method);
+const char* StepLinearSolverToString(StepLinearSolver type);
 /// Accepts "asker", "irls", "gnc", "moo" (or "lm_moo"), "ceres".
 bool StringToMethod(const std::string& name, Method* method);
 
@@ -196,6 +216,9 @@ struct Options {
   /// the step sets them itself. For Method::kCeres it is passed on unchanged
   /// except for max_num_iterations and the time limit.
   ceres::Solver::Options solver_options;
+
+  /// See StepLinearSolver. Both compute the same step up to round-off.
+  StepLinearSolver step_linear_solver = StepLinearSolver::kNative;
 
   /// Print one line per iteration to stdout.
   bool minimizer_progress_to_stdout = false;

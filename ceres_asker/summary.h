@@ -116,6 +116,8 @@ struct Summary {
   ScaleHandling scale_handling = ScaleHandling::kEliminated;
   ceres::LinearSolverType linear_solver_type_given = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::LinearSolverType linear_solver_type_used = ceres::SPARSE_NORMAL_CHOLESKY;
+  /// What solved the steps' linear systems (see Options::step_linear_solver).
+  StepLinearSolver step_linear_solver_used = StepLinearSolver::kCeres;
   int num_threads_given = 1;
   int num_threads_used = 1;
 

@@ -130,14 +130,21 @@ if(CERES_ASKER_INSTALL)
     endforeach()
   endif()
 
-  # The static library needs OpenMP at the final link; the shared one has
-  # it as a private dependency of its own.
+  # The static library needs OpenMP and CHOLMOD at the final link; the
+  # shared one has them as private dependencies of its own.
+  get_target_property(_cholmod_location SuiteSparse::CHOLMOD IMPORTED_LOCATION)
+  if(_cholmod_location)
+    get_filename_component(_cholmod_dir "${_cholmod_location}" DIRECTORY)
+    set(CERES_ASKER_PC_CHOLMOD_LIBS "-L${_cholmod_dir} -lcholmod")
+  else()
+    set(CERES_ASKER_PC_CHOLMOD_LIBS "-lcholmod")
+  endif()
   if(CERES_ASKER_IS_STATIC)
-    set(CERES_ASKER_PC_LIBS "-L\${libdir} -lceres_asker ${CERES_ASKER_PC_CERES_LIBS} ${OpenMP_CXX_FLAGS}")
+    set(CERES_ASKER_PC_LIBS "-L\${libdir} -lceres_asker ${CERES_ASKER_PC_CERES_LIBS} ${CERES_ASKER_PC_CHOLMOD_LIBS} ${OpenMP_CXX_FLAGS}")
     set(CERES_ASKER_PC_LIBS_PRIVATE "")
   else()
     set(CERES_ASKER_PC_LIBS "-L\${libdir} -lceres_asker ${CERES_ASKER_PC_CERES_LIBS}")
-    set(CERES_ASKER_PC_LIBS_PRIVATE "${OpenMP_CXX_FLAGS}")
+    set(CERES_ASKER_PC_LIBS_PRIVATE "${CERES_ASKER_PC_CHOLMOD_LIBS} ${OpenMP_CXX_FLAGS}")
   endif()
   string(STRIP "${CERES_ASKER_PC_LIBS}" CERES_ASKER_PC_LIBS)
 

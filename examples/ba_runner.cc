@@ -68,6 +68,7 @@ bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
   options.minimizer_progress_to_stdout = run.progress;
   options.function_tolerance = run.function_tolerance;
   options.relative_damping_floor = run.relative_damping_floor;
+  options.step_linear_solver = run.step_linear_solver;
   if (run.final_irls_iterations >= 0) options.final_irls_iterations = run.final_irls_iterations;
   if (run.half_h >= 0) options.half_h_in_step = run.half_h != 0;
   if (run.initial_lambda > 0.0) options.initial_lambda = run.initial_lambda;

@@ -40,6 +40,8 @@ struct BaRunOptions {
   double initial_lambda = -1.0;
   // See ceres_asker::Options::relative_damping_floor.
   double relative_damping_floor = 1e-8;
+  // See ceres_asker::Options::step_linear_solver.
+  StepLinearSolver step_linear_solver = StepLinearSolver::kNative;
 };
 
 struct BaRunResult {

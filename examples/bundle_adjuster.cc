@@ -56,6 +56,9 @@ DEFINE_int32(half_h, -1, "ASKER: 1 = ½h in the step, 0 = h (-1: default).");
 DEFINE_double(initial_lambda, -1, "ASKER: initial damping (-1: default).");
 DEFINE_double(relative_damping_floor, 1e-8,
               "Damping of coordinate k is max(lambda, this * (J'J)_kk).");
+DEFINE_string(step_linear_solver, "native",
+              "What solves each step: native (ceres_asker's normal equations "
+              "with CHOLMOD) or ceres (a ceres::Solve of the linear model).");
 
 namespace {
 
@@ -82,6 +85,14 @@ int main(int argc, char** argv) {
   run.num_threads = FLAGS_num_threads;
   run.progress = FLAGS_progress;
   run.relative_damping_floor = FLAGS_relative_damping_floor;
+  if (FLAGS_step_linear_solver == "native") {
+    run.step_linear_solver = ceres_asker::StepLinearSolver::kNative;
+  } else if (FLAGS_step_linear_solver == "ceres") {
+    run.step_linear_solver = ceres_asker::StepLinearSolver::kCeres;
+  } else {
+    return Fail("unknown --step_linear_solver '" + FLAGS_step_linear_solver +
+                "' (native or ceres)");
+  }
   run.final_irls_iterations = FLAGS_final_irls_iterations;
   run.half_h = FLAGS_half_h;
   run.initial_lambda = FLAGS_initial_lambda;

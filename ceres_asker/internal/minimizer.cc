@@ -26,7 +26,8 @@ Minimizer::Minimizer(const Options& options, ceres::Problem* problem,
       step_solver_(&data_, *problem, options.solver_options,
                    options.scale_handling == ScaleHandling::kExplicitBlocks &&
                        options.method == Method::kAsker,
-                   options.relative_damping_floor),
+                   options.relative_damping_floor,
+                   options.step_linear_solver == StepLinearSolver::kNative),
       start_(std::chrono::steady_clock::now()) {
   summary_->num_residual_blocks =
       static_cast<int>(data_.residual_blocks().size());
@@ -34,6 +35,9 @@ Minimizer::Minimizer(const Options& options, ceres::Problem* problem,
   summary_->num_parameter_blocks = static_cast<int>(data_.parameters().size());
   summary_->num_parameters = data_.ambient_size();
   summary_->num_residuals = data_.num_residuals();
+  summary_->step_linear_solver_used = step_solver_.native()
+                                          ? StepLinearSolver::kNative
+                                          : StepLinearSolver::kCeres;
   summary_->iterations.reserve(options.max_num_iterations + 1);
   final_scales_.assign(data_.num_robust(), 0.0);
   summary_->preprocessor_time_in_seconds = SecondsSince(start_);

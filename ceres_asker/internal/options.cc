@@ -46,6 +46,14 @@ const char* MethodToString(Method method) {
   return "unknown";
 }
 
+const char* StepLinearSolverToString(StepLinearSolver type) {
+  switch (type) {
+    case StepLinearSolver::kNative: return "native";
+    case StepLinearSolver::kCeres: return "ceres";
+  }
+  return "unknown";
+}
+
 bool StringToMethod(const std::string& name, Method* method) {
   if (name == "asker") *method = Method::kAsker;
   else if (name == "irls") *method = Method::kIrls;

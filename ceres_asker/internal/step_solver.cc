@@ -230,9 +230,34 @@ class StepSolver::Steering final : public ceres::IterationCallback {
   StepSolver* solver_;
 };
 
+bool StepSolver::NativeApplies(const ceres::Problem& problem) const {
+  switch (options_.linear_solver_type) {
+    case ceres::SPARSE_SCHUR:
+    case ceres::DENSE_SCHUR:
+    case ceres::SPARSE_NORMAL_CHOLESKY:
+    case ceres::DENSE_NORMAL_CHOLESKY:
+      break;
+    default:
+      return false;
+  }
+  for (const ParameterBlock& p : data_->parameters()) {
+    if (p.constant) continue;
+    for (int k = 0; k < p.size; ++k) {
+      if (problem.GetParameterLowerBound(p.values, k) >
+              -std::numeric_limits<double>::max() ||
+          problem.GetParameterUpperBound(p.values, k) <
+              std::numeric_limits<double>::max()) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
                        const ceres::Solver::Options& solver_options,
-                       bool explicit_scales, double relative_damping_floor)
+                       bool explicit_scales, double relative_damping_floor,
+                       bool native)
     : data_(data),
       explicit_scales_(explicit_scales),
       relative_damping_floor_(relative_damping_floor),
@@ -247,6 +272,17 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   tangent_delta_.assign(data->tangent_size(), 0.0);
   ambient_delta_.assign(data->ambient_size(), 0.0);
   scale_delta_.assign(num_robust, 0.0);
+
+  if (native && !explicit_scales && NativeApplies(problem)) {
+    const bool eliminate = options_.linear_solver_type == ceres::SPARSE_SCHUR ||
+                           options_.linear_solver_type == ceres::DENSE_SCHUR;
+    native_ = std::make_unique<NormalEquationsSolver>(
+        *data, eliminate, options_.linear_solver_ordering.get());
+    if (native_->ok()) return;
+    // Ceres reports what is wrong with the structure when it solves.
+    VLOG(1) << "native step solver not used: " << native_->error();
+    native_.reset();
+  }
 
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -382,6 +418,11 @@ void StepSolver::RunSolve() {
 }
 
 void StepSolver::Reject() {
+  if (native_ != nullptr) {
+    if (native_trial_pending_ && state_ != nullptr) data_->RestoreState(*state_);
+    native_trial_pending_ = false;
+    return;
+  }
   if (!worker_.joinable()) return;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -441,8 +482,10 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
                                double max_relative_block_step,
                                std::string* message) {
   state_ = &state;
-  StepStatus status = persistent_ ? ComputePersistent(lambda, message)
-                                  : ComputeOnce(lambda, message);
+  native_trial_pending_ = false;
+  StepStatus status = native_ != nullptr ? ComputeNative(lambda, message)
+                      : persistent_      ? ComputePersistent(lambda, message)
+                                         : ComputeOnce(lambda, message);
   if (status == StepStatus::kLinearSolverFailure &&
       (lambda >= kZeroStepLambda ||
        refused_gradient_max_norm_ <= kStationaryGradient)) {
@@ -512,6 +555,40 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
                    : "the linear solver could not compute a step";
   }
   return StepStatus::kLinearSolverFailure;
+}
+
+StepStatus StepSolver::ComputeNative(double lambda, std::string* message) {
+  if (!data_->jacobians_valid()) {
+    // After a refused speculative trial: the parameters hold the
+    // linearisation point again.
+    std::string error;
+    if (!data_->Linearize(&error)) {
+      if (message != nullptr) *message = error;
+      refused_gradient_max_norm_ = std::numeric_limits<double>::infinity();
+      return StepStatus::kLinearSolverFailure;
+    }
+  }
+  double gradient_max_norm = 0.0;
+  if (!native_->Solve(modeler_, &models_, lambda, relative_damping_floor_,
+                      tangent_delta_.data(), &gradient_max_norm, message)) {
+    refused_gradient_max_norm_ = gradient_max_norm;
+    return StepStatus::kLinearSolverFailure;
+  }
+  // The trial x ⊞ δ, as Ceres would form it.
+  const std::vector<double>& x = *state_;
+  for (const ParameterBlock& p : data_->parameters()) {
+    if (p.constant) continue;
+    const double* x0 = x.data() + p.state_offset;
+    const double* d = tangent_delta_.data() + p.tangent_offset;
+    if (p.manifold == nullptr) {
+      for (int k = 0; k < p.size; ++k) p.values[k] = x0[k] + d[k];
+    } else if (!p.manifold->Plus(x0, d, p.values)) {
+      if (message != nullptr) *message = "Manifold::Plus failed on the step";
+      return StepStatus::kInvalidStep;
+    }
+  }
+  native_trial_pending_ = true;
+  return StepStatus::kSuccess;
 }
 
 StepStatus StepSolver::ComputeOnce(double lambda, std::string* message) {

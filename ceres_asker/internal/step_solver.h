@@ -59,29 +59,12 @@
 #include "ceres/evaluation_callback.h"
 #include "ceres/problem.h"
 #include "ceres/solver.h"
+#include "ceres_asker/internal/block_model.h"
+#include "ceres_asker/internal/normal_equations_solver.h"
 #include "ceres_asker/internal/problem_data.h"
 
 namespace ceres_asker {
 namespace internal {
-
-struct BlockModel {
-  double alpha = 1.0;
-  double beta = 0.0;
-  double epsilon = 1.0;
-  // Explicit scales only: residual += scale_coefficient · r · Δs.
-  double scale_coefficient = 0.0;
-};
-
-// Computes one block's model from its squared residual norm at the
-// linearisation point. A method whose per-block coefficients depend only on
-// the block itself provides one, and the step solver then computes the
-// models inside Ceres' own (parallel) Jacobian evaluation instead of in a
-// separate pass: see StepSolver::SetModeler.
-class BlockModeler {
- public:
-  virtual ~BlockModeler() = default;
-  virtual BlockModel Model(int block, double squared_norm) const = 0;
-};
 
 enum class StepStatus {
   kSuccess,
@@ -95,11 +78,14 @@ class StepSolver : public ceres::EvaluationCallback {
  public:
   // data and problem are not owned and must outlive the solver. problem is
   // only read (bounds). With explicit_scales each robust block gets a real
-  // 1-d parameter block.
+  // 1-d parameter block. With native (and without explicit scales) the
+  // steps are solved by a NormalEquationsSolver where it applies (see
+  // Options::step_linear_solver), and no shadow problem is built.
   // relative_damping_floor: see Options::relative_damping_floor.
   StepSolver(ProblemData* data, const ceres::Problem& problem,
              const ceres::Solver::Options& solver_options,
-             bool explicit_scales, double relative_damping_floor);
+             bool explicit_scales, double relative_damping_floor,
+             bool native);
   ~StepSolver() override;
 
   // Per residual block coefficients, set by the method before Compute().
@@ -115,8 +101,10 @@ class StepSolver : public ceres::EvaluationCallback {
   // ProblemData::AdoptTrialResiduals(). A Solve that starts where they are
   // not valid (after a refused speculative trial) re-linearises first.
   void SetModeler(const BlockModeler* modeler) {
-    modeler_ = persistent_ ? modeler : nullptr;
+    modeler_ = persistent_ || native_ != nullptr ? modeler : nullptr;
   }
+  // Whether the NormalEquationsSolver computes the steps.
+  bool native() const { return native_ != nullptr; }
   bool fused() const { return modeler_ != nullptr; }
   const BlockModeler* modeler() const { return modeler_; }
 
@@ -137,7 +125,7 @@ class StepSolver : public ceres::EvaluationCallback {
   // refuse it (Reject(), after which the parameter arrays hold the
   // linearisation point again). Finish() ends any Solve in progress; it must
   // be called before the parameters are written by anyone else.
-  void Accept() {}
+  void Accept() { native_trial_pending_ = false; }
   void Reject();
   void Finish();
 
@@ -187,6 +175,8 @@ class StepSolver : public ceres::EvaluationCallback {
   void ComputeAmbientDelta();
   StepStatus ComputeOnce(double lambda, std::string* message);
   StepStatus ComputePersistent(double lambda, std::string* message);
+  StepStatus ComputeNative(double lambda, std::string* message);
+  bool NativeApplies(const ceres::Problem& problem) const;
   StepStatus FinishStep(const std::vector<double>& state,
                         double max_relative_block_step, std::string* message);
   void SetDamping(double lambda);
@@ -208,6 +198,10 @@ class StepSolver : public ceres::EvaluationCallback {
   std::vector<double> ambient_delta_;
   std::vector<double> scale_delta_;
   ceres::Solver::Summary ceres_summary_;
+
+  // The native solver, and whether its trial is in the parameter arrays.
+  std::unique_ptr<NormalEquationsSolver> native_;
+  bool native_trial_pending_ = false;
 
   // Persistent Solve (eliminated scales).
   bool persistent_ = false;

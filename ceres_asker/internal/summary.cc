@@ -66,6 +66,10 @@ std::string Summary::FullReport() const {
   out += Format("%-28s %-18s %s\n", "Linear solver",
                 ceres::LinearSolverTypeToString(linear_solver_type_given),
                 ceres::LinearSolverTypeToString(linear_solver_type_used));
+  if (method != Method::kCeres) {
+    out += Format("%-28s %-18s %s\n", "Step linear algebra", "",
+                  StepLinearSolverToString(step_linear_solver_used));
+  }
   out += Format("%-28s %-18d %d\n", "Threads", num_threads_given,
                 num_threads_used);
   if (method == Method::kAsker) {

@@ -1,0 +1,926 @@
+#include "ceres_asker/internal/normal_equations_solver.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include "ceres/manifold.h"
+#include "cholmod.h"
+
+namespace ceres_asker {
+namespace internal {
+
+struct NormalEquationsSolver::Cholmod {
+  cholmod_common common;
+  cholmod_sparse* matrix = nullptr;
+  cholmod_factor* factor = nullptr;
+  cholmod_dense* rhs = nullptr;
+  cholmod_dense* solution = nullptr;
+  cholmod_dense* work_y = nullptr;
+  cholmod_dense* work_e = nullptr;
+
+  Cholmod() {
+    cholmod_start(&common);
+    // Failures are reported through Solve()'s message, not printed.
+    common.print = 0;
+    // One fill-reducing ordering, always the same: the analysis is done
+    // once and the factorisation must not depend on a heuristic's mood.
+    common.nmethods = 1;
+    common.method[0].ordering = CHOLMOD_AMD;
+    common.postorder = 1;
+  }
+  ~Cholmod() {
+    cholmod_free_dense(&work_e, &common);
+    cholmod_free_dense(&work_y, &common);
+    cholmod_free_dense(&solution, &common);
+    cholmod_free_dense(&rhs, &common);
+    cholmod_free_factor(&factor, &common);
+    cholmod_free_sparse(&matrix, &common);
+    cholmod_finish(&common);
+  }
+};
+
+struct NormalEquationsSolver::ThreadScratch {
+  // Ã of the current residual block (p × columns, row-major), ẽ, and its
+  // ambient Jacobian before the Plus-Jacobian of a manifold block.
+  std::vector<double> a, e, ambient;
+  // Per parameter slot of the current block: first column in a (−1 if the
+  // slot has no tangent columns) and width.
+  std::vector<int> slot_column, slot_width;
+  int columns = 0;
+  // F_ja E⁻¹ for the current eliminated block, and E⁻¹ before it is kept.
+  std::vector<double> w, inverse;
+  // The reduced system's accumulators: values (null = CHOLMOD's own array,
+  // for thread 0), gradient, column norms and the Schur correction of the
+  // right-hand side.
+  std::vector<double> own_values;
+  double* values = nullptr;
+  std::vector<double> gradient, column_norms, schur_rhs;
+  double gradient_max = 0.0;
+  int failed_block = -1;
+};
+
+namespace {
+
+// In-place Cholesky of the n × n row-major symmetric matrix m (the lower
+// triangle receives L), then m ← m⁻¹ (full). False if not positive
+// definite.
+template <int kN>
+bool InvertPositiveDefinite(double* m, int runtime_n, double* work) {
+  const int n = kN > 0 ? kN : runtime_n;
+  for (int j = 0; j < n; ++j) {
+    double d = m[j * n + j];
+    for (int k = 0; k < j; ++k) d -= m[j * n + k] * m[j * n + k];
+    if (!(d > 0.0)) return false;
+    const double l = std::sqrt(d);
+    m[j * n + j] = l;
+    for (int i = j + 1; i < n; ++i) {
+      double s = m[i * n + j];
+      for (int k = 0; k < j; ++k) s -= m[i * n + k] * m[j * n + k];
+      m[i * n + j] = s / l;
+    }
+  }
+  // work ← L⁻¹ (lower), then m ← L⁻ᵀ L⁻¹.
+  std::fill(work, work + n * n, 0.0);
+  for (int c = 0; c < n; ++c) {
+    work[c * n + c] = 1.0 / m[c * n + c];
+    for (int i = c + 1; i < n; ++i) {
+      double s = 0.0;
+      for (int k = c; k < i; ++k) s -= m[i * n + k] * work[k * n + c];
+      work[i * n + c] = s / m[i * n + i];
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      double s = 0.0;
+      for (int k = i; k < n; ++k) s += work[k * n + i] * work[k * n + j];
+      m[i * n + j] = s;
+      m[j * n + i] = s;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+NormalEquationsSolver::NormalEquationsSolver(
+    const ProblemData& data, bool eliminate,
+    const ceres::ParameterBlockOrdering* ordering)
+    : data_(data), num_threads_(std::max(1, data.num_threads())) {
+  BuildStructure(eliminate, ordering);
+}
+
+NormalEquationsSolver::~NormalEquationsSolver() = default;
+
+void NormalEquationsSolver::ChooseEliminated(
+    bool eliminate, const ceres::ParameterBlockOrdering* ordering,
+    std::vector<char>* eliminated) {
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+  const int num_params = static_cast<int>(params.size());
+  eliminated->assign(num_params, 0);
+  if (!eliminate) return;
+  auto variable = [&](int j) {
+    return !params[j].constant && params[j].tangent_size > 0;
+  };
+
+  if (ordering != nullptr && ordering->NumGroups() >= 2) {
+    std::unordered_map<const double*, int> index_of;
+    for (int j = 0; j < num_params; ++j) index_of[params[j].values] = j;
+    for (double* values : ordering->group_to_elements().begin()->second) {
+      auto it = index_of.find(values);
+      if (it != index_of.end() && variable(it->second)) {
+        (*eliminated)[it->second] = 1;
+      }
+    }
+    for (size_t i = 0; i < blocks.size(); ++i) {
+      int count = 0;
+      for (int j : blocks[i].parameter_blocks) count += (*eliminated)[j];
+      if (count > 1) {
+        std::ostringstream out;
+        out << "the first group of linear_solver_ordering is not an "
+               "independent set: residual block "
+            << i << " depends on " << count << " of its parameter blocks";
+        error_ = out.str();
+        return;
+      }
+    }
+    return;
+  }
+
+  // The Hessian's block graph, then the greedy independent set.
+  std::vector<std::vector<int>> neighbours(num_params);
+  for (const ResidualBlock& b : blocks) {
+    for (int x : b.parameter_blocks) {
+      if (!variable(x)) continue;
+      for (int y : b.parameter_blocks) {
+        if (y != x && variable(y)) neighbours[x].push_back(y);
+      }
+    }
+  }
+  std::vector<int> order;
+  for (int j = 0; j < num_params; ++j) {
+    std::vector<int>& n = neighbours[j];
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    if (variable(j)) order.push_back(j);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return neighbours[a].size() < neighbours[b].size();
+  });
+  std::vector<char> excluded(num_params, 0);
+  for (int j : order) {
+    if (excluded[j]) continue;
+    (*eliminated)[j] = 1;
+    for (int n : neighbours[j]) excluded[n] = 1;
+  }
+}
+
+void NormalEquationsSolver::BuildStructure(
+    bool eliminate, const ceres::ParameterBlockOrdering* ordering) {
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+  const int num_params = static_cast<int>(params.size());
+  const int num_blocks = static_cast<int>(blocks.size());
+
+  std::vector<char> eliminated;
+  ChooseEliminated(eliminate, ordering, &eliminated);
+  if (!ok()) return;
+
+  role_.assign(num_params, kConstant);
+  index_.assign(num_params, -1);
+  for (int j = 0; j < num_params; ++j) {
+    const ParameterBlock& p = params[j];
+    if (p.constant || p.tangent_size == 0) continue;
+    if (eliminated[j]) {
+      role_[j] = kEliminated;
+      index_[j] = static_cast<int>(e_param_.size());
+      e_param_.push_back(j);
+      e_size_.push_back(p.tangent_size);
+    } else {
+      role_[j] = kReduced;
+      index_[j] = static_cast<int>(f_param_.size());
+      f_param_.push_back(j);
+      f_offset_.push_back(reduced_size_);
+      f_size_.push_back(p.tangent_size);
+      reduced_size_ += p.tangent_size;
+    }
+  }
+  const int num_e = static_cast<int>(e_param_.size());
+  const int num_f = static_cast<int>(f_param_.size());
+
+  // Rows of each eliminated block, and the free rows.
+  block_of_row_.assign(num_blocks, -1);
+  std::vector<int> e_count(num_e + 1, 0);
+  slot_start_.assign(num_blocks + 1, 0);
+  for (int i = 0; i < num_blocks; ++i) {
+    const ResidualBlock& b = blocks[i];
+    slot_start_[i + 1] = slot_start_[i] + static_cast<int>(b.parameter_blocks.size());
+    int columns = 0;
+    for (int j : b.parameter_blocks) {
+      if (role_[j] == kEliminated) block_of_row_[i] = index_[j];
+      if (role_[j] != kConstant) {
+        columns += params[j].tangent_size;
+        max_ambient_ = std::max(max_ambient_, params[j].size);
+      }
+    }
+    max_residuals_ = std::max(max_residuals_, b.num_residuals);
+    max_columns_ = std::max(max_columns_, columns);
+    if (block_of_row_[i] >= 0) {
+      ++e_count[block_of_row_[i] + 1];
+    } else if (columns > 0) {
+      free_rows_.push_back(i);
+    }
+  }
+  e_rows_start_.assign(num_e + 1, 0);
+  for (int e = 0; e < num_e; ++e) e_rows_start_[e + 1] = e_rows_start_[e] + e_count[e + 1];
+  e_rows_.resize(e_rows_start_[num_e]);
+  {
+    std::vector<int> fill(e_rows_start_.begin(), e_rows_start_.end() - 1);
+    for (int i = 0; i < num_blocks; ++i) {
+      if (block_of_row_[i] >= 0) e_rows_[fill[block_of_row_[i]]++] = i;
+    }
+  }
+
+  // Chunks: the reduced blocks coupled to each eliminated block, sorted.
+  chunk_slot_.assign(slot_start_[num_blocks], -1);
+  chunk_start_.assign(num_e + 1, 0);
+  std::vector<int> chunk;
+  for (int e = 0; e < num_e; ++e) {
+    chunk.clear();
+    for (int r = e_rows_start_[e]; r < e_rows_start_[e + 1]; ++r) {
+      for (int j : blocks[e_rows_[r]].parameter_blocks) {
+        if (role_[j] == kReduced) chunk.push_back(index_[j]);
+      }
+    }
+    std::sort(chunk.begin(), chunk.end());
+    chunk.erase(std::unique(chunk.begin(), chunk.end()), chunk.end());
+    chunk_start_[e + 1] = chunk_start_[e] + static_cast<int>(chunk.size());
+    chunk_.insert(chunk_.end(), chunk.begin(), chunk.end());
+    for (int r = e_rows_start_[e]; r < e_rows_start_[e + 1]; ++r) {
+      const int i = e_rows_[r];
+      const ResidualBlock& b = blocks[i];
+      for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+        const int j = b.parameter_blocks[k];
+        if (role_[j] != kReduced) continue;
+        chunk_slot_[slot_start_[i] + k] = chunk_start_[e] +
+            static_cast<int>(std::lower_bound(chunk.begin(), chunk.end(), index_[j]) -
+                             chunk.begin());
+      }
+    }
+  }
+
+  // The reduced matrix's block pattern (upper triangle, whole diagonal
+  // blocks: CHOLMOD reads only the upper triangle).
+  column_rows_.assign(num_f, {});
+  for (int a = 0; a < num_f; ++a) column_rows_[a].push_back(a);
+  auto add_pair = [&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    column_rows_[b].push_back(a);
+  };
+  for (int i = 0; i < num_blocks; ++i) {
+    const ResidualBlock& b = blocks[i];
+    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+      if (role_[b.parameter_blocks[x]] != kReduced) continue;
+      for (size_t y = x + 1; y < b.parameter_blocks.size(); ++y) {
+        if (role_[b.parameter_blocks[y]] != kReduced) continue;
+        add_pair(index_[b.parameter_blocks[x]], index_[b.parameter_blocks[y]]);
+      }
+    }
+  }
+  for (int e = 0; e < num_e; ++e) {
+    for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
+      for (int y = x + 1; y < chunk_start_[e + 1]; ++y) add_pair(chunk_[x], chunk_[y]);
+    }
+  }
+  std::vector<std::vector<int>> row_offsets(num_f);
+  colptr_.assign(reduced_size_ + 1, 0);
+  for (int b = 0; b < num_f; ++b) {
+    std::vector<int>& rows = column_rows_[b];
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    int height = 0;
+    for (int a : rows) {
+      row_offsets[b].push_back(height);
+      height += f_size_[a];
+    }
+    for (int c = 0; c < f_size_[b]; ++c) {
+      colptr_[f_offset_[b] + c + 1] = height;
+    }
+  }
+  for (int c = 0; c < reduced_size_; ++c) colptr_[c + 1] += colptr_[c];
+  auto row_offset = [&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    const std::vector<int>& rows = column_rows_[b];
+    const size_t k = std::lower_bound(rows.begin(), rows.end(), a) - rows.begin();
+    return row_offsets[b][k];
+  };
+
+  // Offsets of every pair a residual block or a chunk writes.
+  pair_start_.assign(num_blocks + 1, 0);
+  for (int i = 0; i < num_blocks; ++i) {
+    const ResidualBlock& b = blocks[i];
+    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+      if (role_[b.parameter_blocks[x]] != kReduced) continue;
+      for (size_t y = x; y < b.parameter_blocks.size(); ++y) {
+        if (role_[b.parameter_blocks[y]] != kReduced) continue;
+        pair_offset_.push_back(row_offset(index_[b.parameter_blocks[x]],
+                                          index_[b.parameter_blocks[y]]));
+      }
+    }
+    pair_start_[i + 1] = static_cast<int>(pair_offset_.size());
+  }
+  chunk_pair_start_.assign(num_e + 1, 0);
+  for (int e = 0; e < num_e; ++e) {
+    for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
+      for (int y = x; y < chunk_start_[e + 1]; ++y) {
+        chunk_pair_offset_.push_back(row_offset(chunk_[x], chunk_[y]));
+      }
+    }
+    chunk_pair_start_[e + 1] = static_cast<int>(chunk_pair_offset_.size());
+  }
+
+  // Storage of what the back-substitution needs.
+  e_matrix_offset_.assign(num_e + 1, 0);
+  e_vector_offset_.assign(num_e + 1, 0);
+  coupling_offset_.assign(chunk_.size() + 1, 0);
+  int coupling_total = 0;
+  for (int e = 0; e < num_e; ++e) {
+    const int n = e_size_[e];
+    e_matrix_offset_[e + 1] = e_matrix_offset_[e] + n * n;
+    e_vector_offset_[e + 1] = e_vector_offset_[e] + n;
+    int chunk_coupling = 0;
+    for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
+      coupling_offset_[x] = coupling_total;
+      coupling_total += f_size_[chunk_[x]] * n;
+      chunk_coupling += f_size_[chunk_[x]] * n;
+    }
+    max_chunk_coupling_ = std::max(max_chunk_coupling_, chunk_coupling);
+  }
+  coupling_offset_[chunk_.size()] = coupling_total;
+  e_matrices_.assign(e_matrix_offset_[num_e], 0.0);
+  e_vectors_.assign(e_vector_offset_[num_e], 0.0);
+  couplings_.assign(coupling_total, 0.0);
+  int max_e = 0;
+  for (int n : e_size_) max_e = std::max(max_e, n);
+
+  // CHOLMOD: the pattern, its analysis, the dense vectors.
+  cholmod_ = std::make_unique<Cholmod>();
+  const int nnz = colptr_[reduced_size_];
+  if (reduced_size_ > 0) {
+    cholmod_common* c = &cholmod_->common;
+    cholmod_->matrix = cholmod_allocate_sparse(reduced_size_, reduced_size_, nnz,
+                                               /*sorted=*/1, /*packed=*/1,
+                                               /*stype=*/1, CHOLMOD_REAL, c);
+    if (cholmod_->matrix == nullptr) {
+      error_ = "CHOLMOD could not allocate the reduced matrix";
+      return;
+    }
+    int* p = static_cast<int*>(cholmod_->matrix->p);
+    int* rows = static_cast<int*>(cholmod_->matrix->i);
+    std::copy(colptr_.begin(), colptr_.end(), p);
+    for (int b = 0; b < num_f; ++b) {
+      for (int c2 = 0; c2 < f_size_[b]; ++c2) {
+        int* out = rows + colptr_[f_offset_[b] + c2];
+        for (int a : column_rows_[b]) {
+          for (int r = 0; r < f_size_[a]; ++r) *out++ = f_offset_[a] + r;
+        }
+      }
+    }
+    std::fill_n(static_cast<double*>(cholmod_->matrix->x), nnz, 0.0);
+    cholmod_->factor = cholmod_analyze(cholmod_->matrix, c);
+    cholmod_->rhs = cholmod_zeros(reduced_size_, 1, CHOLMOD_REAL, c);
+    if (cholmod_->factor == nullptr || cholmod_->rhs == nullptr) {
+      error_ = "CHOLMOD could not analyse the reduced matrix";
+      return;
+    }
+  }
+
+  kernel_ = ChooseKernel();
+  scratch_.resize(num_threads_);
+  for (int t = 0; t < num_threads_; ++t) {
+    auto s = std::make_unique<ThreadScratch>();
+    s->a.assign(static_cast<size_t>(max_residuals_) * max_columns_, 0.0);
+    s->e.assign(max_residuals_, 0.0);
+    s->ambient.assign(static_cast<size_t>(max_residuals_) * max_ambient_, 0.0);
+    int max_slots = 0;
+    for (int i = 0; i < num_blocks; ++i) {
+      max_slots = std::max(max_slots, slot_start_[i + 1] - slot_start_[i]);
+    }
+    s->slot_column.assign(max_slots, -1);
+    s->slot_width.assign(max_slots, 0);
+    s->w.assign(max_chunk_coupling_, 0.0);
+    s->inverse.assign(static_cast<size_t>(max_e) * max_e, 0.0);
+    if (t == 0) {
+      s->values = reduced_size_ > 0 ? static_cast<double*>(cholmod_->matrix->x) : nullptr;
+    } else {
+      s->own_values.assign(nnz, 0.0);
+      s->values = s->own_values.data();
+    }
+    s->gradient.assign(reduced_size_, 0.0);
+    s->column_norms.assign(reduced_size_, 0.0);
+    s->schur_rhs.assign(reduced_size_, 0.0);
+    scratch_[t] = std::move(s);
+  }
+}
+
+NormalEquationsSolver::Kernel NormalEquationsSolver::ChooseKernel() const {
+  if (e_size_.empty()) return Kernel::kGeneral;
+  int f = -1;
+  for (size_t e = 0; e < e_size_.size(); ++e) {
+    if (e_size_[e] != 3) return Kernel::kGeneral;
+    for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
+      const ResidualBlock& b = data_.residual_blocks()[e_rows_[k]];
+      if (b.num_residuals != 2) return Kernel::kGeneral;
+      for (int j : b.parameter_blocks) {
+        if (role_[j] != kReduced) continue;
+        const int size = data_.parameters()[j].tangent_size;
+        if (f < 0) f = size;
+        if (size != f) return Kernel::kGeneral;
+      }
+    }
+  }
+  if (f == 6) return Kernel::k2x3x6;
+  if (f == 9) return Kernel::k2x3x9;
+  return Kernel::kGeneral;
+}
+
+int NormalEquationsSolver::ModelJacobian(int block, const BlockModel& m,
+                                         ThreadScratch* s) const {
+  const ResidualBlock& b = data_.residual_blocks()[block];
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  const int p = b.num_residuals;
+  const double* r = data_.residuals(block);
+  const double r2 = data_.squared_norm(block);
+  const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
+  const int num_slots = static_cast<int>(b.parameter_blocks.size());
+  int columns = 0;
+  for (int k = 0; k < num_slots; ++k) {
+    const int j = b.parameter_blocks[k];
+    if (role_[j] == kConstant) {
+      s->slot_column[k] = -1;
+      s->slot_width[k] = 0;
+      continue;
+    }
+    s->slot_column[k] = columns;
+    s->slot_width[k] = params[j].tangent_size;
+    columns += params[j].tangent_size;
+  }
+  s->columns = columns;
+  double* a = s->a.data();
+  for (int k = 0; k < num_slots; ++k) {
+    if (s->slot_column[k] < 0) continue;
+    const ParameterBlock& q = params[b.parameter_blocks[k]];
+    const double* J = b.jacobian_pointers[k];
+    const int n = q.size;
+    // The same arithmetic as the shadow problem's model Jacobian.
+    double* out = q.manifold == nullptr ? nullptr : s->ambient.data();
+    for (int c = 0; c < n; ++c) {
+      double rj = 0.0;
+      for (int row = 0; row < p; ++row) rj += r[row] * J[row * n + c];
+      const double g = beta_over_r2 * rj;
+      for (int row = 0; row < p; ++row) {
+        const double v = m.alpha * (J[row * n + c] - g * r[row]);
+        if (out == nullptr) {
+          a[row * columns + s->slot_column[k] + c] = v;
+        } else {
+          out[row * n + c] = v;
+        }
+      }
+    }
+    if (out != nullptr) {
+      const double* P = data_.plus_jacobian(b.parameter_blocks[k]);
+      const int t = q.tangent_size;
+      for (int row = 0; row < p; ++row) {
+        for (int c = 0; c < t; ++c) {
+          double v = 0.0;
+          for (int x = 0; x < n; ++x) v += out[row * n + x] * P[x * t + c];
+          a[row * columns + s->slot_column[k] + c] = v;
+        }
+      }
+    }
+  }
+  for (int row = 0; row < p; ++row) s->e[row] = m.epsilon * r[row];
+  return columns;
+}
+
+template <int kP, int kF>
+void NormalEquationsSolver::AccumulateReduced(int block,
+                                              ThreadScratch* s) const {
+  const ResidualBlock& b = data_.residual_blocks()[block];
+  const int p = kP > 0 ? kP : b.num_residuals;
+  const int columns = s->columns;
+  const double* a = s->a.data();
+  const int num_slots = static_cast<int>(b.parameter_blocks.size());
+  int pair = pair_start_[block];
+  for (int x = 0; x < num_slots; ++x) {
+    const int jx = b.parameter_blocks[x];
+    if (role_[jx] != kReduced) continue;
+    const int fx = index_[jx];
+    const int cx = s->slot_column[x];
+    const int wx = kF > 0 ? kF : s->slot_width[x];
+    double* g = s->gradient.data() + f_offset_[fx];
+    double* norms = s->column_norms.data() + f_offset_[fx];
+    if constexpr (kP > 0 && kF > 0) {
+      if (num_slots == 2) {
+        // One reduced block and one eliminated one (bundle adjustment):
+        // the only pair is the diagonal block.
+        double af[kP * kF], ev[kP];
+        for (int row = 0; row < kP; ++row) {
+          ev[row] = s->e[row];
+          for (int c = 0; c < kF; ++c) af[row * kF + c] = a[row * columns + cx + c];
+        }
+        bool single = true;
+        for (int y = 0; y < num_slots; ++y) {
+          if (y != x && role_[b.parameter_blocks[y]] == kReduced) single = false;
+        }
+        if (single) {
+          for (int c = 0; c < kF; ++c) {
+            double dot = 0.0, sq = 0.0;
+            for (int row = 0; row < kP; ++row) {
+              dot += af[row * kF + c] * ev[row];
+              sq += af[row * kF + c] * af[row * kF + c];
+            }
+            g[c] += dot;
+            norms[c] += sq;
+          }
+          const int first = colptr_[f_offset_[fx]];
+          const int height = colptr_[f_offset_[fx] + 1] - first;
+          double* block = s->values + first + pair_offset_[pair];
+          for (int c = 0; c < kF; ++c) {
+            for (int r = 0; r < kF; ++r) {
+              double v = 0.0;
+              for (int row = 0; row < kP; ++row) v += af[row * kF + r] * af[row * kF + c];
+              block[c * height + r] += v;
+            }
+          }
+          return;
+        }
+      }
+    }
+    for (int c = 0; c < wx; ++c) {
+      double dot = 0.0, sq = 0.0;
+      for (int row = 0; row < p; ++row) {
+        const double v = a[row * columns + cx + c];
+        dot += v * s->e[row];
+        sq += v * v;
+      }
+      g[c] += dot;
+      norms[c] += sq;
+    }
+    for (int y = x; y < num_slots; ++y) {
+      const int jy = b.parameter_blocks[y];
+      if (role_[jy] != kReduced) continue;
+      const int fy = index_[jy];
+      const int offset = pair_offset_[pair++];
+      // Block (row ru, column cu) of the upper triangle gets A_ruᵀ A_cu.
+      const bool swap = fx > fy;
+      const int ru = swap ? y : x, cu = swap ? x : y;
+      const int fc = swap ? fx : fy;
+      const int col0 = s->slot_column[cu], row0 = s->slot_column[ru];
+      const int wc = kF > 0 ? kF : s->slot_width[cu];
+      const int wr = kF > 0 ? kF : s->slot_width[ru];
+      for (int c = 0; c < wc; ++c) {
+        double* column = s->values + colptr_[f_offset_[fc] + c] + offset;
+        for (int r = 0; r < wr; ++r) {
+          double v = 0.0;
+          for (int row = 0; row < p; ++row) {
+            v += a[row * columns + row0 + r] * a[row * columns + col0 + c];
+          }
+          column[r] += v;
+        }
+      }
+    }
+  }
+}
+
+template <int kP, int kE, int kF>
+bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
+                                           ThreadScratch* s) {
+  const int n = kE > 0 ? kE : e_size_[e];
+  double* E = e_matrices_.data() + e_matrix_offset_[e];
+  double* g = e_vectors_.data() + e_vector_offset_[e];
+  double* couplings = couplings_.data();
+  const int c0 = chunk_start_[e], c1 = chunk_start_[e + 1];
+  std::fill(E, E + n * n, 0.0);
+  std::fill(g, g + n, 0.0);
+  std::fill(couplings + coupling_offset_[c0], couplings + coupling_offset_[c1], 0.0);
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+
+  for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
+    const int i = e_rows_[k];
+    const ResidualBlock& b = blocks[i];
+    const int p = kP > 0 ? kP : b.num_residuals;
+    // The model was computed by Solve() before this pass.
+    ModelJacobian(i, (*models_)[i], s);
+    const int columns = s->columns;
+    const double* a = s->a.data();
+    int ce = -1;
+    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+      if (role_[b.parameter_blocks[x]] == kEliminated) ce = s->slot_column[x];
+    }
+    if constexpr (kP > 0 && kE > 0 && kF > 0) {
+      // Local copies, so that the stores into E and F do not force the
+      // compiler to reload A.
+      double ae[kP * kE], ev[kP];
+      for (int row = 0; row < kP; ++row) {
+        ev[row] = s->e[row];
+        for (int c = 0; c < kE; ++c) ae[row * kE + c] = a[row * columns + ce + c];
+      }
+      for (int r = 0; r < kE; ++r) {
+        double dot = 0.0;
+        for (int row = 0; row < kP; ++row) dot += ae[row * kE + r] * ev[row];
+        g[r] += dot;
+        for (int c = 0; c <= r; ++c) {
+          double v = 0.0;
+          for (int row = 0; row < kP; ++row) v += ae[row * kE + r] * ae[row * kE + c];
+          E[r * kE + c] += v;
+        }
+      }
+      for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+        const int slot = chunk_slot_[slot_start_[i] + x];
+        if (slot < 0) continue;
+        double* F = couplings + coupling_offset_[slot];
+        const int cx = s->slot_column[x];
+        double af[kP * kF];
+        for (int row = 0; row < kP; ++row) {
+          for (int c = 0; c < kF; ++c) af[row * kF + c] = a[row * columns + cx + c];
+        }
+        for (int r = 0; r < kF; ++r) {
+          for (int c = 0; c < kE; ++c) {
+            double v = 0.0;
+            for (int row = 0; row < kP; ++row) v += af[row * kF + r] * ae[row * kE + c];
+            F[r * kE + c] += v;
+          }
+        }
+      }
+      AccumulateReduced<kP, kF>(i, s);
+      continue;
+    }
+    for (int r = 0; r < n; ++r) {
+      double dot = 0.0;
+      for (int row = 0; row < p; ++row) dot += a[row * columns + ce + r] * s->e[row];
+      g[r] += dot;
+      for (int c = 0; c <= r; ++c) {
+        double v = 0.0;
+        for (int row = 0; row < p; ++row) {
+          v += a[row * columns + ce + r] * a[row * columns + ce + c];
+        }
+        E[r * n + c] += v;
+      }
+    }
+    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+      const int slot = chunk_slot_[slot_start_[i] + x];
+      if (slot < 0) continue;
+      double* F = couplings + coupling_offset_[slot];
+      const int cx = s->slot_column[x];
+      const int wx = kF > 0 ? kF : s->slot_width[x];
+      for (int r = 0; r < wx; ++r) {
+        for (int c = 0; c < n; ++c) {
+          double v = 0.0;
+          for (int row = 0; row < p; ++row) {
+            v += a[row * columns + cx + r] * a[row * columns + ce + c];
+          }
+          F[r * n + c] += v;
+        }
+      }
+    }
+    AccumulateReduced<kP, kF>(i, s);
+  }
+  for (int r = 0; r < n; ++r) {
+    s->gradient_max = std::max(s->gradient_max, std::abs(g[r]));
+    for (int c = 0; c < r; ++c) E[c * n + r] = E[r * n + c];
+    E[r * n + r] += std::max(lambda, floor * E[r * n + r]);
+  }
+  if (!InvertPositiveDefinite<kE>(E, n, s->inverse.data())) return false;
+
+  // W_x = F_x E⁻¹; the reduced matrix loses W_x F_yᵀ, the right-hand side
+  // gains W_x g.
+  double* w = s->w.data();
+  const int base = coupling_offset_[c0];
+  for (int x = c0; x < c1; ++x) {
+    const int fx = kF > 0 ? kF : f_size_[chunk_[x]];
+    const double* F = couplings + coupling_offset_[x];
+    double* W = w + coupling_offset_[x] - base;
+    double* rhs = s->schur_rhs.data() + f_offset_[chunk_[x]];
+    for (int r = 0; r < fx; ++r) {
+      double dot = 0.0;
+      for (int c = 0; c < n; ++c) {
+        double v = 0.0;
+        for (int k = 0; k < n; ++k) v += F[r * n + k] * E[k * n + c];
+        W[r * n + c] = v;
+        dot += v * g[c];
+      }
+      rhs[r] += dot;
+    }
+  }
+  int pair = chunk_pair_start_[e];
+  for (int x = c0; x < c1; ++x) {
+    const int fx = kF > 0 ? kF : f_size_[chunk_[x]];
+    const double* W = w + coupling_offset_[x] - base;
+    for (int y = x; y < c1; ++y) {
+      const int fy = chunk_[y];
+      const double* F = couplings + coupling_offset_[y];
+      const int offset = chunk_pair_offset_[pair++];
+      if constexpr (kF > 0 && kE > 0) {
+        // The product in registers first: the reduced matrix may alias
+        // nothing, but the compiler cannot know.
+        double product[kF * kF];
+        for (int c = 0; c < kF; ++c) {
+          for (int r = 0; r < kF; ++r) {
+            double v = 0.0;
+            for (int k = 0; k < kE; ++k) v += W[r * kE + k] * F[c * kE + k];
+            product[c * kF + r] = v;
+          }
+        }
+        // Every column of a block column has the same height.
+        const int first = colptr_[f_offset_[fy]];
+        const int height = colptr_[f_offset_[fy] + 1] - first;
+        double* block = s->values + first + offset;
+        for (int c = 0; c < kF; ++c) {
+          for (int r = 0; r < kF; ++r) block[c * height + r] -= product[c * kF + r];
+        }
+        continue;
+      }
+      const int wy = kF > 0 ? kF : f_size_[fy];
+      for (int c = 0; c < wy; ++c) {
+        double* column = s->values + colptr_[f_offset_[fy] + c] + offset;
+        for (int r = 0; r < fx; ++r) {
+          double v = 0.0;
+          for (int k = 0; k < n; ++k) v += W[r * n + k] * F[c * n + k];
+          column[r] -= v;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+bool NormalEquationsSolver::Eliminate(int e, double lambda, double floor,
+                                      ThreadScratch* s) {
+  // The sizes of bundle adjustment with 2-d residuals, 3-d points and 6- or
+  // 9-d cameras are compiled in, so that their loops unroll.
+  switch (kernel_) {
+    case Kernel::k2x3x6: return EliminateBlock<2, 3, 6>(e, lambda, floor, s);
+    case Kernel::k2x3x9: return EliminateBlock<2, 3, 9>(e, lambda, floor, s);
+    case Kernel::kGeneral: break;
+  }
+  return EliminateBlock<0, 0, 0>(e, lambda, floor, s);
+}
+
+bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
+                                  std::vector<BlockModel>* models,
+                                  double lambda, double relative_damping_floor,
+                                  double* tangent_delta,
+                                  double* gradient_max_norm,
+                                  std::string* message) {
+  const int num_blocks = static_cast<int>(data_.residual_blocks().size());
+  const int num_e = static_cast<int>(e_size_.size());
+  const int num_free = static_cast<int>(free_rows_.size());
+  const int nnz = colptr_[reduced_size_];
+  models_ = models;
+  bool failed = false;
+
+#pragma omp parallel num_threads(num_threads_)
+  {
+    const int t = omp_get_thread_num();
+    ThreadScratch* s = scratch_[t].get();
+    if (s->values != nullptr) std::fill(s->values, s->values + nnz, 0.0);
+    std::fill(s->gradient.begin(), s->gradient.end(), 0.0);
+    std::fill(s->column_norms.begin(), s->column_norms.end(), 0.0);
+    std::fill(s->schur_rhs.begin(), s->schur_rhs.end(), 0.0);
+    s->gradient_max = 0.0;
+    s->failed_block = -1;
+    if (modeler != nullptr) {
+#pragma omp for schedule(static)
+      for (int i = 0; i < num_blocks; ++i) {
+        (*models)[i] = modeler->Model(i, data_.squared_norm(i));
+      }
+    }
+#pragma omp for schedule(static)
+    for (int e = 0; e < num_e; ++e) {
+      if (s->failed_block >= 0) continue;
+      if (!Eliminate(e, lambda, relative_damping_floor, s)) {
+        s->failed_block = e_param_[e];
+      }
+    }
+#pragma omp for schedule(static) nowait
+    for (int k = 0; k < num_free; ++k) {
+      ModelJacobian(free_rows_[k], (*models)[free_rows_[k]], s);
+      AccumulateReduced<0, 0>(free_rows_[k], s);
+    }
+  }
+  double gradient_max = 0.0;
+  int failed_block = -1;
+  for (const auto& s : scratch_) {
+    gradient_max = std::max(gradient_max, s->gradient_max);
+    if (failed_block < 0) failed_block = s->failed_block;
+  }
+  failed = failed_block >= 0;
+
+  // The threads' accumulators, summed in thread order.
+  ThreadScratch* total = scratch_[0].get();
+  if (num_threads_ > 1) {
+#pragma omp parallel for num_threads(num_threads_) schedule(static)
+    for (int k = 0; k < nnz; ++k) {
+      double v = total->values[k];
+      for (int t = 1; t < num_threads_; ++t) v += scratch_[t]->values[k];
+      total->values[k] = v;
+    }
+    for (int t = 1; t < num_threads_; ++t) {
+      for (int k = 0; k < reduced_size_; ++k) {
+        total->gradient[k] += scratch_[t]->gradient[k];
+        total->column_norms[k] += scratch_[t]->column_norms[k];
+        total->schur_rhs[k] += scratch_[t]->schur_rhs[k];
+      }
+    }
+  }
+  for (int k = 0; k < reduced_size_; ++k) {
+    gradient_max = std::max(gradient_max, std::abs(total->gradient[k]));
+  }
+  *gradient_max_norm = gradient_max;
+  if (failed) {
+    if (message != nullptr) {
+      std::ostringstream out;
+      out << "the damped normal matrix of eliminated parameter block "
+          << failed_block << " is not positive definite";
+      *message = out.str();
+    }
+    return false;
+  }
+
+  if (reduced_size_ > 0) {
+    double* rhs = static_cast<double*>(cholmod_->rhs->x);
+    for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
+      for (int c = 0; c < f_size_[b]; ++c) {
+        const int k = f_offset_[b] + c;
+        // The diagonal entry sits in column k at the diagonal block's row
+        // offset, which is the last block of the column.
+        double* column = total->values + colptr_[k + 1] - f_size_[b];
+        column[c] += std::max(lambda, relative_damping_floor * total->column_norms[k]);
+        rhs[k] = total->schur_rhs[k] - total->gradient[k];
+      }
+    }
+    cholmod_common* cc = &cholmod_->common;
+    cholmod_factorize(cholmod_->matrix, cholmod_->factor, cc);
+    if (cc->status == CHOLMOD_NOT_POSDEF ||
+        cholmod_->factor->minor < cholmod_->factor->n) {
+      if (message != nullptr) {
+        std::ostringstream out;
+        out << "CHOLMOD: the reduced matrix (" << reduced_size_
+            << " unknowns) is not positive definite at column "
+            << cholmod_->factor->minor;
+        *message = out.str();
+      }
+      return false;
+    }
+    if (cc->status != CHOLMOD_OK ||
+        !cholmod_solve2(CHOLMOD_A, cholmod_->factor, cholmod_->rhs, nullptr,
+                        &cholmod_->solution, nullptr, &cholmod_->work_y,
+                        &cholmod_->work_e, cc)) {
+      if (message != nullptr) {
+        *message = "CHOLMOD failed with status " + std::to_string(cc->status);
+      }
+      return false;
+    }
+    const double* x = static_cast<const double*>(cholmod_->solution->x);
+    for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
+      const ParameterBlock& q = data_.parameters()[f_param_[b]];
+      std::copy(x + f_offset_[b], x + f_offset_[b] + f_size_[b],
+                tangent_delta + q.tangent_offset);
+    }
+  }
+
+  // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_x F_xᵀ δ_x).
+#pragma omp parallel for num_threads(num_threads_) schedule(static)
+  for (int e = 0; e < num_e; ++e) {
+    const int n = e_size_[e];
+    const double* E = e_matrices_.data() + e_matrix_offset_[e];
+    const double* g = e_vectors_.data() + e_vector_offset_[e];
+    double* rhs = scratch_[omp_get_thread_num()]->inverse.data();
+    std::copy(g, g + n, rhs);
+    for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
+      const int f = chunk_[x];
+      const double* F = couplings_.data() + coupling_offset_[x];
+      const double* d = tangent_delta + data_.parameters()[f_param_[f]].tangent_offset;
+      for (int r = 0; r < f_size_[f]; ++r) {
+        for (int c = 0; c < n; ++c) rhs[c] += F[r * n + c] * d[r];
+      }
+    }
+    double* out = tangent_delta + data_.parameters()[e_param_[e]].tangent_offset;
+    for (int r = 0; r < n; ++r) {
+      double sum = 0.0;
+      for (int c = 0; c < n; ++c) sum += E[r * n + c] * rhs[c];
+      out[r] = -sum;
+    }
+  }
+  return true;
+}
+
+}  // namespace internal
+}  // namespace ceres_asker

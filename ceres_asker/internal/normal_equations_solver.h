@@ -1,0 +1,144 @@
+// The damped normal equations of the per-block linear model (step_solver.h),
+// solved without a second copy of the problem: straight from the
+// ProblemData's residuals and Jacobians.
+//
+// With Ã_i = α_i (I − β_i r_i r_iᵀ/‖r_i‖²) J_i P_i (P the Plus-Jacobian of
+// manifold blocks) and ẽ_i = ε_i r_i, the step δ solves
+//
+//   (Σ_i Ã_iᵀ Ã_i + D) δ = −Σ_i Ã_iᵀ ẽ_i,   D_kk = max(λ, η (Σ_i Ã_iᵀ Ã_i)_kk),
+//
+// which is the system Ceres' Levenberg–Marquardt solves for the same model
+// with the StepSolver's damping settings. An independent set of parameter
+// blocks (no residual block touches two of them: the points, in bundle
+// adjustment) is eliminated in closed form, one small dense block at a
+// time, as Ceres' Schur solvers do; the reduced system over the other
+// blocks is factored by CHOLMOD, whose symbolic analysis is done once.
+//
+// Everything is sized in the constructor; Solve() allocates nothing. The
+// per-block work runs in parallel with one accumulator of the reduced
+// system per thread, summed in a fixed order, so that the bits do not
+// depend on thread timing.
+#ifndef CERES_ASKER_INTERNAL_NORMAL_EQUATIONS_SOLVER_H_
+#define CERES_ASKER_INTERNAL_NORMAL_EQUATIONS_SOLVER_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ceres/ordered_groups.h"
+#include "ceres_asker/internal/block_model.h"
+#include "ceres_asker/internal/problem_data.h"
+
+namespace ceres_asker {
+namespace internal {
+
+class NormalEquationsSolver {
+ public:
+  // data is not owned and must outlive the solver. With eliminate, the
+  // parameter blocks of the first group of `ordering` (if it is not null
+  // and has at least two groups) are eliminated, or else a maximal
+  // independent set chosen greedily by increasing degree, as Ceres chooses
+  // its Schur ordering. Check ok() afterwards.
+  NormalEquationsSolver(const ProblemData& data, bool eliminate,
+                        const ceres::ParameterBlockOrdering* ordering);
+  ~NormalEquationsSolver();
+  NormalEquationsSolver(const NormalEquationsSolver&) = delete;
+  NormalEquationsSolver& operator=(const NormalEquationsSolver&) = delete;
+
+  // False if the structure cannot be handled (then error() says why, e.g. the
+  // ordering's first group is not an independent set).
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+  // Solves for the tangent step at the ProblemData's linearisation (whose
+  // Jacobians must be valid) into tangent_delta (tangent_size, constant
+  // blocks untouched). With a modeler, (*models)[i] is first computed for
+  // every block; otherwise *models is read. *gradient_max_norm receives
+  // max |Σ Ãᵀẽ|. Returns false, with *message, if a matrix to factor is not
+  // positive definite.
+  bool Solve(const BlockModeler* modeler, std::vector<BlockModel>* models,
+             double lambda, double relative_damping_floor,
+             double* tangent_delta, double* gradient_max_norm,
+             std::string* message);
+
+  int num_eliminated_blocks() const { return static_cast<int>(e_size_.size()); }
+  // The size of the system CHOLMOD factors.
+  int reduced_size() const { return reduced_size_; }
+
+ private:
+  struct Cholmod;
+  struct ThreadScratch;
+  enum Role : char { kConstant, kEliminated, kReduced };
+  // Residual, eliminated and reduced block sizes compiled into the kernels.
+  enum class Kernel { kGeneral, k2x3x6, k2x3x9 };
+  Kernel ChooseKernel() const;
+
+  void BuildStructure(bool eliminate,
+                      const ceres::ParameterBlockOrdering* ordering);
+  void ChooseEliminated(bool eliminate,
+                        const ceres::ParameterBlockOrdering* ordering,
+                        std::vector<char>* eliminated);
+  // Ã_i and ẽ_i of block i into the thread's scratch; returns the total
+  // number of tangent columns.
+  int ModelJacobian(int block, const BlockModel& model,
+                    ThreadScratch* scratch) const;
+  // The reduced-matrix accumulation of one residual block (its F-F pairs,
+  // its F gradient and column norms); A as ModelJacobian wrote it. kP, kF
+  // (and kE below): sizes known at compile time, 0 = read at run time.
+  template <int kP, int kF>
+  void AccumulateReduced(int block, ThreadScratch* scratch) const;
+  // Accumulates E, g and the couplings of eliminated block e from its rows,
+  // inverts the damped E and subtracts the block's Schur correction from
+  // the thread's reduced system. False if E is not positive definite.
+  template <int kP, int kE, int kF>
+  bool EliminateBlock(int e, double lambda, double floor,
+                      ThreadScratch* scratch);
+  bool Eliminate(int e, double lambda, double floor, ThreadScratch* scratch);
+
+  const ProblemData& data_;
+  std::string error_;
+  const std::vector<BlockModel>* models_ = nullptr;  // during Solve()
+
+  // Per parameter block (ProblemData order).
+  std::vector<Role> role_;
+  std::vector<int> index_;  // among its role's blocks
+
+  // Eliminated blocks: sizes, the residual blocks of each (CSR), the
+  // distinct reduced blocks they couple (the "chunk", CSR, sorted), and
+  // storage offsets of E⁻¹ (e×e), g (e) and the couplings F_ja (f_a × e).
+  std::vector<int> e_param_;
+  std::vector<int> e_size_;
+  std::vector<int> e_rows_start_, e_rows_;
+  std::vector<int> chunk_start_, chunk_;
+  std::vector<int> e_matrix_offset_, e_vector_offset_, coupling_offset_;
+  std::vector<int> chunk_pair_start_, chunk_pair_offset_;
+  std::vector<double> e_matrices_, e_vectors_, couplings_;
+  // Residual blocks that touch no eliminated block.
+  std::vector<int> free_rows_;
+  // Per residual block: for each of its parameter slots the chunk slot
+  // (reduced blocks of rows of an eliminated block) and the reduced-matrix
+  // offsets of its reduced-reduced pairs.
+  std::vector<int> slot_start_, chunk_slot_;
+  std::vector<int> pair_start_, pair_offset_;
+  std::vector<int> block_of_row_;  // residual block -> eliminated block or −1
+
+  // Reduced blocks: scalar offsets and sizes; the upper-triangular block
+  // pattern of the reduced matrix in CSC form.
+  std::vector<int> f_param_, f_offset_, f_size_;
+  int reduced_size_ = 0;
+  std::vector<std::vector<int>> column_rows_;  // sorted row blocks ≤ column
+  std::vector<int> colptr_;
+
+  // Sizes of the per-thread scratch.
+  int max_residuals_ = 0, max_columns_ = 0, max_ambient_ = 0;
+  int max_chunk_coupling_ = 0;
+  int num_threads_ = 1;
+  Kernel kernel_ = Kernel::kGeneral;
+  std::vector<std::unique_ptr<ThreadScratch>> scratch_;
+  std::unique_ptr<Cholmod> cholmod_;
+};
+
+}  // namespace internal
+}  // namespace ceres_asker
+
+#endif  // CERES_ASKER_INTERNAL_NORMAL_EQUATIONS_SOLVER_H_
