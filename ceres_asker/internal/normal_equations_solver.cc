@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "Eigen/Core"
 #include "ceres/manifold.h"
 #include "cholmod.h"
 
@@ -450,12 +451,13 @@ NormalEquationsSolver::Kernel NormalEquationsSolver::ChooseKernel() const {
   return Kernel::kGeneral;
 }
 
+template <int kP>
 int NormalEquationsSolver::ModelJacobian(int block, const BlockModel& m,
                                          ThreadScratch* s) const {
   const ResidualBlock& b = data_.residual_blocks()[block];
   const std::vector<ParameterBlock>& params = data_.parameters();
-  const int p = b.num_residuals;
-  const double* r = data_.residuals(block);
+  const int p = kP > 0 ? kP : b.num_residuals;
+  const double* __restrict r = data_.residuals(block);
   const double r2 = data_.squared_norm(block);
   const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
   const int num_slots = static_cast<int>(b.parameter_blocks.size());
@@ -472,28 +474,32 @@ int NormalEquationsSolver::ModelJacobian(int block, const BlockModel& m,
     columns += params[j].tangent_size;
   }
   s->columns = columns;
-  double* a = s->a.data();
+  double* __restrict a = s->a.data();
   for (int k = 0; k < num_slots; ++k) {
     if (s->slot_column[k] < 0) continue;
     const ParameterBlock& q = params[b.parameter_blocks[k]];
-    const double* J = b.jacobian_pointers[k];
+    const double* __restrict J = b.jacobian_pointers[k];
     const int n = q.size;
-    // The same arithmetic as the shadow problem's model Jacobian.
-    double* out = q.manifold == nullptr ? nullptr : s->ambient.data();
+    // The same arithmetic as the shadow problem's model Jacobian: column c
+    // of α (J − (β/‖r‖²) r rᵀJ).
+    double* __restrict out;
+    int stride;
+    if (q.manifold == nullptr) {
+      out = a + s->slot_column[k];
+      stride = columns;
+    } else {
+      out = s->ambient.data();
+      stride = n;
+    }
     for (int c = 0; c < n; ++c) {
       double rj = 0.0;
       for (int row = 0; row < p; ++row) rj += r[row] * J[row * n + c];
       const double g = beta_over_r2 * rj;
       for (int row = 0; row < p; ++row) {
-        const double v = m.alpha * (J[row * n + c] - g * r[row]);
-        if (out == nullptr) {
-          a[row * columns + s->slot_column[k] + c] = v;
-        } else {
-          out[row * n + c] = v;
-        }
+        out[row * stride + c] = m.alpha * (J[row * n + c] - g * r[row]);
       }
     }
-    if (out != nullptr) {
+    if (q.manifold != nullptr) {
       const double* P = data_.plus_jacobian(b.parameter_blocks[k]);
       const int t = q.tangent_size;
       for (int row = 0; row < p; ++row) {
@@ -527,38 +533,26 @@ void NormalEquationsSolver::AccumulateReduced(int block,
     double* g = s->gradient.data() + f_offset_[fx];
     double* norms = s->column_norms.data() + f_offset_[fx];
     if constexpr (kP > 0 && kF > 0) {
-      if (num_slots == 2) {
-        // One reduced block and one eliminated one (bundle adjustment):
-        // the only pair is the diagonal block.
-        double af[kP * kF], ev[kP];
-        for (int row = 0; row < kP; ++row) {
-          ev[row] = s->e[row];
-          for (int c = 0; c < kF; ++c) af[row * kF + c] = a[row * columns + cx + c];
-        }
+      {
+        // A block with one reduced parameter block (bundle adjustment:
+        // camera and point): its only pair is the diagonal block.
         bool single = true;
         for (int y = 0; y < num_slots; ++y) {
           if (y != x && role_[b.parameter_blocks[y]] == kReduced) single = false;
         }
         if (single) {
-          for (int c = 0; c < kF; ++c) {
-            double dot = 0.0, sq = 0.0;
-            for (int row = 0; row < kP; ++row) {
-              dot += af[row * kF + c] * ev[row];
-              sq += af[row * kF + c] * af[row * kF + c];
-            }
-            g[c] += dot;
-            norms[c] += sq;
-          }
+          using Stride = Eigen::OuterStride<>;
+          Eigen::Map<const Eigen::Matrix<double, kP, kF, Eigen::RowMajor>, 0, Stride>
+              af(a + cx, Stride(columns));
+          Eigen::Map<const Eigen::Matrix<double, kP, 1>> ev(s->e.data());
+          Eigen::Map<Eigen::Matrix<double, kF, 1>>(g).noalias() += af.transpose() * ev;
+          Eigen::Map<Eigen::Matrix<double, 1, kF>>(norms) +=
+              af.colwise().squaredNorm();
           const int first = colptr_[f_offset_[fx]];
           const int height = colptr_[f_offset_[fx] + 1] - first;
-          double* block = s->values + first + pair_offset_[pair];
-          for (int c = 0; c < kF; ++c) {
-            for (int r = 0; r < kF; ++r) {
-              double v = 0.0;
-              for (int row = 0; row < kP; ++row) v += af[row * kF + r] * af[row * kF + c];
-              block[c * height + r] += v;
-            }
-          }
+          Eigen::Map<Eigen::Matrix<double, kF, kF>, 0, Stride> block(
+              s->values + first + pair_offset_[pair], Stride(height));
+          block.noalias() += af.transpose() * af;
           return;
         }
       }
@@ -602,9 +596,12 @@ void NormalEquationsSolver::AccumulateReduced(int block,
 template <int kP, int kE, int kF>
 bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
                                            ThreadScratch* s) {
+  // With kP, kE, kF > 0 every size is a compile-time constant and the small
+  // products are Eigen's fixed-size ones.
+  constexpr bool kFixed = kP > 0 && kE > 0 && kF > 0;
   const int n = kE > 0 ? kE : e_size_[e];
-  double* E = e_matrices_.data() + e_matrix_offset_[e];
-  double* g = e_vectors_.data() + e_vector_offset_[e];
+  double* __restrict E = e_matrices_.data() + e_matrix_offset_[e];
+  double* __restrict g = e_vectors_.data() + e_vector_offset_[e];
   double* couplings = couplings_.data();
   const int c0 = chunk_start_[e], c1 = chunk_start_[e + 1];
   std::fill(E, E + n * n, 0.0);
@@ -612,59 +609,45 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
   std::fill(couplings + coupling_offset_[c0], couplings + coupling_offset_[c1], 0.0);
   const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
 
+  // E = Σ A_eᵀ A_e, g = Σ A_eᵀ ẽ and, per coupled reduced block x,
+  // C_x = Σ A_eᵀ A_x (n × f_x, row-major).
   for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
     const int i = e_rows_[k];
     const ResidualBlock& b = blocks[i];
     const int p = kP > 0 ? kP : b.num_residuals;
-    // The model was computed by Solve() before this pass.
-    ModelJacobian(i, (*models_)[i], s);
+    // The models were computed by Solve() before this pass.
+    ModelJacobian<kP>(i, (*models_)[i], s);
     const int columns = s->columns;
-    const double* a = s->a.data();
+    const double* __restrict a = s->a.data();
+    const double* __restrict ev = s->e.data();
     int ce = -1;
     for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
       if (role_[b.parameter_blocks[x]] == kEliminated) ce = s->slot_column[x];
     }
-    if constexpr (kP > 0 && kE > 0 && kF > 0) {
-      // Local copies, so that the stores into E and F do not force the
-      // compiler to reload A.
-      double ae[kP * kE], ev[kP];
-      for (int row = 0; row < kP; ++row) {
-        ev[row] = s->e[row];
-        for (int c = 0; c < kE; ++c) ae[row * kE + c] = a[row * columns + ce + c];
-      }
-      for (int r = 0; r < kE; ++r) {
-        double dot = 0.0;
-        for (int row = 0; row < kP; ++row) dot += ae[row * kE + r] * ev[row];
-        g[r] += dot;
-        for (int c = 0; c <= r; ++c) {
-          double v = 0.0;
-          for (int row = 0; row < kP; ++row) v += ae[row * kE + r] * ae[row * kE + c];
-          E[r * kE + c] += v;
-        }
-      }
+    if constexpr (kFixed) {
+      using Stride = Eigen::OuterStride<>;
+      Eigen::Map<const Eigen::Matrix<double, kP, kE, Eigen::RowMajor>, 0, Stride>
+          ae(a + ce, Stride(columns));
+      Eigen::Map<const Eigen::Matrix<double, kP, 1>> evm(ev);
+      Eigen::Map<Eigen::Matrix<double, kE, kE, Eigen::RowMajor>> em(E);
+      Eigen::Map<Eigen::Matrix<double, kE, 1>> gm(g);
+      em.noalias() += ae.transpose() * ae;
+      gm.noalias() += ae.transpose() * evm;
       for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
         const int slot = chunk_slot_[slot_start_[i] + x];
         if (slot < 0) continue;
-        double* F = couplings + coupling_offset_[slot];
-        const int cx = s->slot_column[x];
-        double af[kP * kF];
-        for (int row = 0; row < kP; ++row) {
-          for (int c = 0; c < kF; ++c) af[row * kF + c] = a[row * columns + cx + c];
-        }
-        for (int r = 0; r < kF; ++r) {
-          for (int c = 0; c < kE; ++c) {
-            double v = 0.0;
-            for (int row = 0; row < kP; ++row) v += af[row * kF + r] * ae[row * kE + c];
-            F[r * kE + c] += v;
-          }
-        }
+        Eigen::Map<const Eigen::Matrix<double, kP, kF, Eigen::RowMajor>, 0, Stride>
+            ax(a + s->slot_column[x], Stride(columns));
+        Eigen::Map<Eigen::Matrix<double, kE, kF, Eigen::RowMajor>> cm(
+            couplings + coupling_offset_[slot]);
+        cm.noalias() += ae.transpose() * ax;
       }
       AccumulateReduced<kP, kF>(i, s);
       continue;
     }
     for (int r = 0; r < n; ++r) {
       double dot = 0.0;
-      for (int row = 0; row < p; ++row) dot += a[row * columns + ce + r] * s->e[row];
+      for (int row = 0; row < p; ++row) dot += a[row * columns + ce + r] * ev[row];
       g[r] += dot;
       for (int c = 0; c <= r; ++c) {
         double v = 0.0;
@@ -677,16 +660,14 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
     for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
       const int slot = chunk_slot_[slot_start_[i] + x];
       if (slot < 0) continue;
-      double* F = couplings + coupling_offset_[slot];
+      double* __restrict C = couplings + coupling_offset_[slot];
       const int cx = s->slot_column[x];
-      const int wx = kF > 0 ? kF : s->slot_width[x];
-      for (int r = 0; r < wx; ++r) {
-        for (int c = 0; c < n; ++c) {
-          double v = 0.0;
-          for (int row = 0; row < p; ++row) {
-            v += a[row * columns + cx + r] * a[row * columns + ce + c];
-          }
-          F[r * n + c] += v;
+      const int fx = kF > 0 ? kF : s->slot_width[x];
+      for (int row = 0; row < p; ++row) {
+        const double* __restrict ax = a + row * columns + cx;
+        for (int m = 0; m < n; ++m) {
+          const double am = a[row * columns + ce + m];
+          for (int r = 0; r < fx; ++r) C[m * fx + r] += am * ax[r];
         }
       }
     }
@@ -694,66 +675,80 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
   }
   for (int r = 0; r < n; ++r) {
     s->gradient_max = std::max(s->gradient_max, std::abs(g[r]));
-    for (int c = 0; c < r; ++c) E[c * n + r] = E[r * n + c];
+    // The generic loop fills the lower triangle, the fixed one all of E.
+    if constexpr (!kFixed) {
+      for (int c = 0; c < r; ++c) E[c * n + r] = E[r * n + c];
+    }
     E[r * n + r] += std::max(lambda, floor * E[r * n + r]);
   }
   if (!InvertPositiveDefinite<kE>(E, n, s->inverse.data())) return false;
 
-  // W_x = F_x E⁻¹; the reduced matrix loses W_x F_yᵀ, the right-hand side
-  // gains W_x g.
-  double* w = s->w.data();
+  // V_x = E⁻¹ C_x (n × f_x). The right-hand side gains V_xᵀ g and block
+  // (x, y) of the reduced matrix loses V_xᵀ C_y = C_xᵀ E⁻¹ C_y.
+  double* __restrict w = s->w.data();
   const int base = coupling_offset_[c0];
+  if constexpr (kFixed) {
+    using EMatrix = Eigen::Matrix<double, kE, kE, Eigen::RowMajor>;
+    using Coupling = Eigen::Matrix<double, kE, kF, Eigen::RowMajor>;
+    Eigen::Map<const EMatrix> einv(E);
+    Eigen::Map<const Eigen::Matrix<double, kE, 1>> gm(g);
+    for (int x = c0; x < c1; ++x) {
+      Eigen::Map<const Coupling> cm(couplings + coupling_offset_[x]);
+      Eigen::Map<Coupling> vm(w + coupling_offset_[x] - base);
+      vm.noalias() = einv * cm;
+      Eigen::Map<Eigen::Matrix<double, kF, 1>>(s->schur_rhs.data() +
+                                               f_offset_[chunk_[x]])
+          .noalias() += vm.transpose() * gm;
+    }
+    int pair = chunk_pair_start_[e];
+    for (int x = c0; x < c1; ++x) {
+      Eigen::Map<const Coupling> vm(w + coupling_offset_[x] - base);
+      for (int y = x; y < c1; ++y) {
+        const int by = chunk_[y];
+        const int first = colptr_[f_offset_[by]];
+        const int height = colptr_[f_offset_[by] + 1] - first;
+        Eigen::Map<Eigen::Matrix<double, kF, kF>, 0, Eigen::OuterStride<>> block(
+            s->values + first + chunk_pair_offset_[pair++],
+            Eigen::OuterStride<>(height));
+        Eigen::Map<const Coupling> cm(couplings + coupling_offset_[y]);
+        block.noalias() -= vm.transpose() * cm;
+      }
+    }
+    return true;
+  }
   for (int x = c0; x < c1; ++x) {
     const int fx = kF > 0 ? kF : f_size_[chunk_[x]];
-    const double* F = couplings + coupling_offset_[x];
-    double* W = w + coupling_offset_[x] - base;
-    double* rhs = s->schur_rhs.data() + f_offset_[chunk_[x]];
-    for (int r = 0; r < fx; ++r) {
-      double dot = 0.0;
-      for (int c = 0; c < n; ++c) {
-        double v = 0.0;
-        for (int k = 0; k < n; ++k) v += F[r * n + k] * E[k * n + c];
-        W[r * n + c] = v;
-        dot += v * g[c];
+    const double* __restrict C = couplings + coupling_offset_[x];
+    double* __restrict V = w + coupling_offset_[x] - base;
+    double* __restrict rhs = s->schur_rhs.data() + f_offset_[chunk_[x]];
+    for (int k = 0; k < n; ++k) {
+      double* __restrict vk = V + k * fx;
+      for (int r = 0; r < fx; ++r) vk[r] = 0.0;
+      for (int m = 0; m < n; ++m) {
+        const double em = E[k * n + m];
+        for (int r = 0; r < fx; ++r) vk[r] += em * C[m * fx + r];
       }
-      rhs[r] += dot;
+      for (int r = 0; r < fx; ++r) rhs[r] += vk[r] * g[k];
     }
   }
   int pair = chunk_pair_start_[e];
   for (int x = c0; x < c1; ++x) {
     const int fx = kF > 0 ? kF : f_size_[chunk_[x]];
-    const double* W = w + coupling_offset_[x] - base;
+    const double* __restrict V = w + coupling_offset_[x] - base;
     for (int y = x; y < c1; ++y) {
-      const int fy = chunk_[y];
-      const double* F = couplings + coupling_offset_[y];
-      const int offset = chunk_pair_offset_[pair++];
-      if constexpr (kF > 0 && kE > 0) {
-        // The product in registers first: the reduced matrix may alias
-        // nothing, but the compiler cannot know.
-        double product[kF * kF];
-        for (int c = 0; c < kF; ++c) {
-          for (int r = 0; r < kF; ++r) {
-            double v = 0.0;
-            for (int k = 0; k < kE; ++k) v += W[r * kE + k] * F[c * kE + k];
-            product[c * kF + r] = v;
-          }
-        }
-        // Every column of a block column has the same height.
-        const int first = colptr_[f_offset_[fy]];
-        const int height = colptr_[f_offset_[fy] + 1] - first;
-        double* block = s->values + first + offset;
-        for (int c = 0; c < kF; ++c) {
-          for (int r = 0; r < kF; ++r) block[c * height + r] -= product[c * kF + r];
-        }
-        continue;
-      }
-      const int wy = kF > 0 ? kF : f_size_[fy];
-      for (int c = 0; c < wy; ++c) {
-        double* column = s->values + colptr_[f_offset_[fy] + c] + offset;
-        for (int r = 0; r < fx; ++r) {
-          double v = 0.0;
-          for (int k = 0; k < n; ++k) v += W[r * n + k] * F[c * n + k];
-          column[r] -= v;
+      const int by = chunk_[y];
+      const int fy = kF > 0 ? kF : f_size_[by];
+      const double* __restrict C = couplings + coupling_offset_[y];
+      // Every column of a block column has the same height.
+      const int first = colptr_[f_offset_[by]];
+      const int height = colptr_[f_offset_[by] + 1] - first;
+      double* __restrict block = s->values + first + chunk_pair_offset_[pair++];
+      for (int c = 0; c < fy; ++c) {
+        double* __restrict column = block + c * height;
+        for (int k = 0; k < n; ++k) {
+          const double ck = C[k * fy + c];
+          const double* __restrict vk = V + k * fx;
+          for (int r = 0; r < fx; ++r) column[r] -= vk[r] * ck;
         }
       }
     }
@@ -811,7 +806,7 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     }
 #pragma omp for schedule(static) nowait
     for (int k = 0; k < num_free; ++k) {
-      ModelJacobian(free_rows_[k], (*models)[free_rows_[k]], s);
+      ModelJacobian<0>(free_rows_[k], (*models)[free_rows_[k]], s);
       AccumulateReduced<0, 0>(free_rows_[k], s);
     }
   }
@@ -896,7 +891,7 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     }
   }
 
-  // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_x F_xᵀ δ_x).
+  // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_x C_x δ_x).
 #pragma omp parallel for num_threads(num_threads_) schedule(static)
   for (int e = 0; e < num_e; ++e) {
     const int n = e_size_[e];
@@ -906,10 +901,13 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     std::copy(g, g + n, rhs);
     for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
       const int f = chunk_[x];
-      const double* F = couplings_.data() + coupling_offset_[x];
+      const int fx = f_size_[f];
+      const double* C = couplings_.data() + coupling_offset_[x];
       const double* d = tangent_delta + data_.parameters()[f_param_[f]].tangent_offset;
-      for (int r = 0; r < f_size_[f]; ++r) {
-        for (int c = 0; c < n; ++c) rhs[c] += F[r * n + c] * d[r];
+      for (int m = 0; m < n; ++m) {
+        double sum = 0.0;
+        for (int r = 0; r < fx; ++r) sum += C[m * fx + r] * d[r];
+        rhs[m] += sum;
       }
     }
     double* out = tangent_delta + data_.parameters()[e_param_[e]].tangent_offset;

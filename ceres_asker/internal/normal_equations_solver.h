@@ -80,6 +80,7 @@ class NormalEquationsSolver {
                         std::vector<char>* eliminated);
   // Ã_i and ẽ_i of block i into the thread's scratch; returns the total
   // number of tangent columns.
+  template <int kP>
   int ModelJacobian(int block, const BlockModel& model,
                     ThreadScratch* scratch) const;
   // The reduced-matrix accumulation of one residual block (its F-F pairs,
@@ -105,7 +106,8 @@ class NormalEquationsSolver {
 
   // Eliminated blocks: sizes, the residual blocks of each (CSR), the
   // distinct reduced blocks they couple (the "chunk", CSR, sorted), and
-  // storage offsets of E⁻¹ (e×e), g (e) and the couplings F_ja (f_a × e).
+  // storage offsets of E⁻¹ (e×e), g (e) and the couplings C_ja = Σ A_jᵀ A_a
+  // (e × f_a).
   std::vector<int> e_param_;
   std::vector<int> e_size_;
   std::vector<int> e_rows_start_, e_rows_;
