@@ -6,11 +6,16 @@
 //                            [google benchmark flags, e.g.
 //                             --benchmark_repetitions=3]
 //
+// Three runs per problem and thread count: plain ceres::Solve ("ceres"),
+// ASKER with its native step solver ("asker", the default) and ASKER with
+// each step solved by ceres::Solve on the shadow problem ("asker_shadow",
+// Options::step_linear_solver = kCeres).
+//
 // Prints Google Benchmark's table (time per Solve, counters s_per_iter and
 // s_per_accepted) and then, per problem and thread count, the median seconds
-// per iteration of each method and the ratio ASKER / Ceres, and the same per
-// kept step: a step Ceres rejects costs it no Jacobian evaluation, while
-// ASKER keeps almost every step, so both figures matter.
+// per iteration of each and the ratios to Ceres, and the same per kept
+// step: a step Ceres rejects costs it no Jacobian evaluation, while ASKER
+// keeps almost every step, so both figures matter.
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -61,7 +66,18 @@ void Setup(BalProblem* bal, const ceres::LossFunction* loss, int threads,
   options->linear_solver_ordering = ordering;
 }
 
-void RunSolve(benchmark::State& state, const Instance& instance, bool asker,
+enum class Variant { kCeres, kAsker, kAskerShadow };
+
+const char* VariantName(Variant v) {
+  switch (v) {
+    case Variant::kCeres: return "ceres";
+    case Variant::kAsker: return "asker";
+    case Variant::kAskerShadow: return "asker_shadow";
+  }
+  return "";
+}
+
+void RunSolve(benchmark::State& state, const Instance& instance, Variant variant,
               int threads) {
   ceres_asker::SmoothTruncatedLoss loss(1.0);
   int iterations = 0;
@@ -75,9 +91,12 @@ void RunSolve(benchmark::State& state, const Instance& instance, bool asker,
     ceres::Solver::Options options;
     Setup(&bal, &loss, threads, &problem, &options);
     state.ResumeTiming();
-    if (asker) {
+    if (variant != Variant::kCeres) {
       ceres_asker::Options asker_options;
       asker_options.solver_options = options;
+      asker_options.step_linear_solver = variant == Variant::kAsker
+                                             ? ceres_asker::StepLinearSolver::kNative
+                                             : ceres_asker::StepLinearSolver::kCeres;
       asker_options.max_num_iterations = g_iterations;
       asker_options.function_tolerance = 0.0;
       ceres_asker::Summary summary;
@@ -120,23 +139,30 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\n%-32s %12s %12s %7s %14s %14s %7s\n", "problem/threads",
-                "ceres s/iter", "asker s/iter", "ratio", "ceres s/kept",
-                "asker s/kept", "ratio");
-    for (const auto& [name, ceres_value] : seconds_per_iteration_) {
-      if (name.rfind("ceres/", 0) != 0) continue;
-      const std::string key = name.substr(6);
-      const auto asker = seconds_per_iteration_.find("asker/" + key);
-      if (asker == seconds_per_iteration_.end()) continue;
-      const double ck = seconds_per_accepted_["ceres/" + key];
-      const double ak = seconds_per_accepted_["asker/" + key];
-      std::printf("%-32s %12.5f %12.5f %7.3f %14.5f %14.5f %7.3f\n", key.c_str(),
-                  ceres_value, asker->second, asker->second / ceres_value, ck, ak,
-                  ak / ck);
-    }
+    std::printf("\nSeconds per iteration (median), and the ratio to plain Ceres\n");
+    std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
+                "asker", "ratio", "asker_shadow", "ratio");
+    Table(seconds_per_iteration_);
+    std::printf("\nSeconds per kept step (median), and the ratio to plain Ceres\n");
+    std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
+                "asker", "ratio", "asker_shadow", "ratio");
+    Table(seconds_per_accepted_);
   }
 
  private:
+  static void Table(const std::map<std::string, double>& values) {
+    for (const auto& [name, ceres_value] : values) {
+      if (name.rfind("ceres/", 0) != 0) continue;
+      const std::string key = name.substr(6);
+      const auto asker = values.find("asker/" + key);
+      const auto shadow = values.find("asker_shadow/" + key);
+      if (asker == values.end() || shadow == values.end()) continue;
+      std::printf("%-28s %10.5f %10.5f %7.3f %12.5f %7.3f\n", key.c_str(),
+                  ceres_value, asker->second, asker->second / ceres_value,
+                  shadow->second, shadow->second / ceres_value);
+    }
+  }
+
   std::map<std::string, double> seconds_per_iteration_;
   std::map<std::string, double> seconds_per_accepted_;
 };
@@ -179,12 +205,12 @@ int main(int argc, char** argv) {
 
   for (const Instance& instance : Instances()) {
     for (int threads : {1, 2}) {
-      for (bool asker : {false, true}) {
-        const std::string name = std::string(asker ? "asker/" : "ceres/") +
+      for (Variant variant : {Variant::kCeres, Variant::kAsker, Variant::kAskerShadow}) {
+        const std::string name = std::string(VariantName(variant)) + "/" +
                                  instance.name + "/threads:" + std::to_string(threads);
-        benchmark::RegisterBenchmark(name.c_str(), [&instance, asker, threads](
+        benchmark::RegisterBenchmark(name.c_str(), [&instance, variant, threads](
                                                        benchmark::State& s) {
-          RunSolve(s, instance, asker, threads);
+          RunSolve(s, instance, variant, threads);
         })->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
       }
     }

@@ -1,5 +1,6 @@
 // One damped Gauss–Newton step on a per-block re-weighted linear model of the
-// user's problem, solved by Ceres' own linear algebra.
+// user's problem, solved by ceres_asker's own normal equations or by Ceres'
+// own linear algebra.
 //
 // Every step the solver computes, for ASKER and for the baselines alike, is
 // the minimiser over the tangent step δ (and, with explicit scales, Δs) of
@@ -16,9 +17,14 @@
 // - ASKER, explicit scales:    α = ε = √(μ_f ω)/σ, β = 0, c = ∂/∂s of the
 //   scaled residual, and the quadratic model of μ_h h in (q, g).
 //
-// The model is handed to Ceres as a shadow ceres::Problem over the user's own
-// parameter arrays, built once: each residual block is a LinearModelCost
-// wrapping its block's linearisation.
+// By default (Options::step_linear_solver = kNative, eliminated scales, no
+// bounds, a direct linear_solver_type) a NormalEquationsSolver solves the
+// model straight from the ProblemData's buffers: one pass over the blocks
+// per step, no second copy of the Jacobian, and nothing below applies.
+//
+// Otherwise the model is handed to Ceres as a shadow ceres::Problem over the
+// user's own parameter arrays, built once: each residual block is a
+// LinearModelCost wrapping its block's linearisation.
 //
 // Eliminated scales (the default) run ONE ceres::Solve for many steps, so
 // that Ceres' preprocessing (program, ordering, symbolic factorisation) is
