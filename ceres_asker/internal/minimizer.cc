@@ -116,7 +116,14 @@ bool Minimizer::ComputeStepRaisingLambda(
   std::string message;
   while (true) {
     if (prepare) prepare(*lambda);
-    if (ComputeStep(*lambda, &message) == StepStatus::kSuccess) return true;
+    const StepStatus status = ComputeStep(*lambda, &message);
+    if (status == StepStatus::kSuccess) return true;
+    if (status == StepStatus::kUnsolvable) {
+      SetTermination(ceres::FAILURE,
+                     "The linear solver cannot solve this problem: " + message +
+                         " The best iterate is in the problem.");
+      return false;
+    }
     ++record->linear_solver_failures;
     ++summary_->num_linear_solver_failures;
     if (record->linear_solver_failures > options_.max_linear_solver_failures) {

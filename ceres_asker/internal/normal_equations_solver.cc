@@ -863,13 +863,23 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     }
     cholmod_common* cc = &cholmod_->common;
     cholmod_factorize(cholmod_->matrix, cholmod_->factor, cc);
-    if (cc->status == CHOLMOD_NOT_POSDEF ||
-        cholmod_->factor->minor < cholmod_->factor->n) {
+    cholmod_factor* L = cholmod_->factor;
+    size_t minor = L->minor;
+    if (!L->is_super && !L->is_ll && cc->status == CHOLMOD_OK) {
+      // A simplicial LDLᵀ stops only at an exactly zero pivot; a matrix
+      // that is not positive definite must not pass for one whose step is
+      // merely inaccurate (Ceres' Cholesky solvers report it too).
+      const int* p = static_cast<const int*>(L->p);
+      const double* x = static_cast<const double*>(L->x);
+      for (size_t j = 0; j < L->n && minor == L->n; ++j) {
+        if (!(x[p[j]] > 0.0)) minor = j;
+      }
+    }
+    if (cc->status == CHOLMOD_NOT_POSDEF || minor < L->n) {
       if (message != nullptr) {
         std::ostringstream out;
         out << "CHOLMOD: the reduced matrix (" << reduced_size_
-            << " unknowns) is not positive definite at column "
-            << cholmod_->factor->minor;
+            << " unknowns) is not positive definite at column " << minor;
         *message = out.str();
       }
       return false;

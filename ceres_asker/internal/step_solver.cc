@@ -549,10 +549,22 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
   // Ceres found the model stationary at the linearisation point (zero
   // gradient or zero step): the step is δ = 0.
   if (converged) return StepStatus::kSuccess;
+  return CeresFailure(message);
+}
+
+StepStatus StepSolver::CeresFailure(std::string* message) {
+  const bool failed = ceres_summary_.termination_type == ceres::FAILURE;
   if (message != nullptr) {
-    *message = ceres_summary_.termination_type == ceres::FAILURE
-                   ? ceres_summary_.message
-                   : "the linear solver could not compute a step";
+    *message = failed ? ceres_summary_.message
+                      : "the linear solver could not compute a step";
+  }
+  if (failed && ceres_summary_.iterations.empty()) {
+    // Not one iteration: Ceres rejected the problem before solving.
+    return StepStatus::kUnsolvable;
+  }
+  if (failed || phase_ == Phase::kEnded) {
+    // Not a refused step at a known gradient: never mistake it for δ = 0.
+    refused_gradient_max_norm_ = std::numeric_limits<double>::infinity();
   }
   return StepStatus::kLinearSolverFailure;
 }
@@ -604,9 +616,8 @@ StepStatus StepSolver::ComputeOnce(double lambda, std::string* message) {
     }
   }
   if (stepped) return StepStatus::kSuccess;
-  refused_gradient_max_norm_ = ceres_summary_.iterations.empty()
-                                   ? 0.0
-                                   : ceres_summary_.iterations[0].gradient_max_norm;
+  if (ceres_summary_.iterations.empty()) return CeresFailure(message);
+  refused_gradient_max_norm_ = ceres_summary_.iterations[0].gradient_max_norm;
   if (message != nullptr) {
     *message = ceres_summary_.termination_type == ceres::FAILURE
                    ? ceres_summary_.message

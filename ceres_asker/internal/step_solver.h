@@ -78,6 +78,10 @@ enum class StepStatus {
   kLinearSolverFailure,
   // The step is not finite or absurdly large.
   kInvalidStep,
+  // Ceres refused the problem itself (its preprocessing failed, e.g. an
+  // ordering whose first group is not an independent set): no damping can
+  // help.
+  kUnsolvable,
 };
 
 class StepSolver : public ceres::EvaluationCallback {
@@ -182,6 +186,8 @@ class StepSolver : public ceres::EvaluationCallback {
   StepStatus ComputeOnce(double lambda, std::string* message);
   StepStatus ComputePersistent(double lambda, std::string* message);
   StepStatus ComputeNative(double lambda, std::string* message);
+  // The status and message of a Solve that ended without a step.
+  StepStatus CeresFailure(std::string* message);
   bool NativeApplies(const ceres::Problem& problem) const;
   StepStatus FinishStep(const std::vector<double>& state,
                         double max_relative_block_step, std::string* message);

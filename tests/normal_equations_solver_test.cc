@@ -1,0 +1,1146 @@
+// NormalEquationsSolver (the native step solver) against a dense solve of
+// the damped, re-weighted normal equations assembled independently from
+// ceres::Problem::Evaluate, on bundle-adjustment-shaped problems (the
+// compiled 2×3×6 / 2×3×9 kernels) and on a mixed structure (the general
+// path: manifolds, constant blocks, several reduced blocks per row, rows
+// without an eliminated block); its structural decisions (orderings,
+// independent sets); and, through the public API, native steps against the
+// shadow-problem (Ceres) steps and the fallbacks to the latter.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "Eigen/Dense"
+#include "ceres/ceres.h"
+#include "ceres/rotation.h"
+#include "ceres_asker/ceres_asker.h"
+#include "ceres_asker/internal/block_model.h"
+#include "ceres_asker/internal/normal_equations_solver.h"
+#include "ceres_asker/internal/problem_data.h"
+#include "examples/bal/bal_problem.h"
+#include "examples/bal/camera_models.h"
+#include "examples/bal/synthetic_scene.h"
+#include "gtest/gtest.h"
+
+namespace ceres_asker {
+namespace internal {
+namespace {
+
+// ---------------------------------------------------------------------------
+// The dense reference.
+// ---------------------------------------------------------------------------
+
+// Σ Ã_iᵀ Ã_i and Σ Ã_iᵀ ẽ_i over the tangent space, columns at each
+// non-constant parameter block's ProblemData::tangent_offset.
+struct DenseSystem {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+};
+
+// Assembled from ceres::Problem::Evaluate (raw residuals, Jacobian already
+// in tangent space), not from the ProblemData's buffers: the only thing
+// taken from the ProblemData is the layout (block order, tangent offsets).
+DenseSystem AssembleDense(ceres::Problem* problem, const ProblemData& data,
+                          const std::vector<BlockModel>& models) {
+  ceres::Problem::EvaluateOptions eo;
+  for (const ResidualBlock& b : data.residual_blocks()) eo.residual_blocks.push_back(b.id);
+  std::vector<std::pair<int, double*>> variable;
+  for (const ParameterBlock& p : data.parameters()) {
+    if (!p.constant) variable.emplace_back(p.tangent_offset, p.values);
+  }
+  std::sort(variable.begin(), variable.end());
+  int expected_offset = 0;
+  for (const auto& [offset, values] : variable) {
+    EXPECT_EQ(offset, expected_offset);
+    expected_offset += problem->ParameterBlockTangentSize(values);
+    eo.parameter_blocks.push_back(values);
+  }
+  eo.apply_loss_function = false;
+  eo.num_threads = 1;
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  EXPECT_TRUE(problem->Evaluate(eo, nullptr, &residuals, nullptr, &crs));
+  const int n = data.tangent_size();
+  EXPECT_EQ(crs.num_cols, n);
+  EXPECT_EQ(crs.num_rows, data.num_residuals());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
+      J(row, crs.cols[k]) = crs.values[k];
+    }
+  }
+  DenseSystem sys;
+  sys.H = Eigen::MatrixXd::Zero(n, n);
+  sys.g = Eigen::VectorXd::Zero(n);
+  int row = 0;
+  for (size_t i = 0; i < data.residual_blocks().size(); ++i) {
+    const int p = data.residual_blocks()[i].num_residuals;
+    const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(residuals.data() + row, p);
+    const double r2 = r.squaredNorm();
+    const BlockModel& m = models[i];
+    Eigen::MatrixXd M = Eigen::MatrixXd::Identity(p, p);
+    if (r2 > 0.0) M -= (m.beta / r2) * r * r.transpose();
+    const Eigen::MatrixXd A = m.alpha * M * J.middleRows(row, p);
+    const Eigen::VectorXd e = m.epsilon * r;
+    sys.H += A.transpose() * A;
+    sys.g += A.transpose() * e;
+    row += p;
+  }
+  EXPECT_EQ(row, crs.num_rows);
+  return sys;
+}
+
+// (H + D) δ = −g with D_kk = max(λ, floor · H_kk).
+Eigen::VectorXd DenseStep(const DenseSystem& sys, double lambda, double floor) {
+  Eigen::MatrixXd K = sys.H;
+  for (int k = 0; k < K.rows(); ++k) K(k, k) += std::max(lambda, floor * sys.H(k, k));
+  return -K.ldlt().solve(sys.g);
+}
+
+std::vector<BlockModel> RandomModels(int num_blocks, std::mt19937* rng) {
+  std::uniform_real_distribution<double> alpha(0.1, 1.0), beta(0.0, 1.0),
+      epsilon(0.1, 1.0);
+  std::vector<BlockModel> models(num_blocks);
+  for (BlockModel& m : models) {
+    // (0.1, 1]: 1.1 − U[0.1, 1.0) .
+    m.alpha = 1.1 - alpha(*rng);
+    m.beta = beta(*rng);
+    m.epsilon = 1.1 - epsilon(*rng);
+  }
+  return models;
+}
+
+struct NativeStep {
+  bool ok = false;
+  Eigen::VectorXd delta;
+  double gradient_max_norm = -1.0;
+  std::string message;
+};
+
+NativeStep SolveNative(NormalEquationsSolver* solver, const ProblemData& data,
+                       std::vector<BlockModel> models, double lambda,
+                       double floor) {
+  NativeStep s;
+  // NaN everywhere: every tangent coordinate must be written.
+  s.delta = Eigen::VectorXd::Constant(data.tangent_size(),
+                                      std::numeric_limits<double>::quiet_NaN());
+  s.ok = solver->Solve(nullptr, &models, lambda, floor, s.delta.data(),
+                       &s.gradient_max_norm, &s.message);
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// Problems.
+// ---------------------------------------------------------------------------
+
+// A smooth, nonlinear "projection" of a 3-d point by an N-parameter camera
+// (N = 6 or 9): the shape of bundle adjustment, not its geometry.
+template <int N, typename T>
+void Project(const T* c, const T* x, T* uv) {
+  const T y0 = x[0] + c[2] * x[1] - c[1] * x[2] + c[3];
+  const T y1 = x[1] - c[2] * x[0] + c[0] * x[2] + c[4];
+  const T z = T(4.0) + x[2] + c[1] * x[0] - c[0] * x[1] + c[5];
+  T u = y0 / z, v = y1 / z;
+  if constexpr (N == 9) {
+    const T q = u * u + v * v;
+    const T s = c[6] * (T(1.0) + c[7] * q + c[8] * q * q);
+    u *= s;
+    v *= s;
+  }
+  uv[0] = u + T(0.2) * sin(c[0] * x[0]);
+  uv[1] = v + T(0.2) * cos(c[1] * x[1]);
+}
+
+template <int N>
+struct BaObservation {
+  BaObservation(double u, double v) : u(u), v(v) {}
+  template <typename T>
+  bool operator()(const T* c, const T* x, T* r) const {
+    Project<N>(c, x, r);
+    r[0] -= T(u);
+    r[1] -= T(v);
+    return true;
+  }
+  double u, v;
+};
+
+// Two cameras and one point, two residuals (a "stereo" observation): a row
+// of an eliminated block with two reduced blocks, inside the BA kernels.
+template <int N>
+struct StereoObservation {
+  explicit StereoObservation(double d) : d(d) {}
+  template <typename T>
+  bool operator()(const T* a, const T* b, const T* x, T* r) const {
+    T ua[2], ub[2];
+    Project<N>(a, x, ua);
+    Project<N>(b, x, ub);
+    r[0] = ua[0] - ub[0] - T(d);
+    r[1] = ua[1] - T(0.5) * ub[1];
+    return true;
+  }
+  double d;
+};
+
+// Rows without a point: a prior on one camera and a 3-d relative term on two.
+template <int N>
+struct CameraPrior {
+  template <typename T>
+  bool operator()(const T* c, T* r) const {
+    for (int k = 0; k < N; ++k) r[k] = T(0.3) * c[k] - T(0.01 * k);
+    return true;
+  }
+};
+template <int N>
+struct CameraPair {
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    r[0] = a[0] - b[0] + T(0.1) * sin(a[3]);
+    r[1] = a[4] * b[5] - T(0.05);
+    r[2] = a[N - 1] + b[N - 2] * b[1];
+    return true;
+  }
+};
+
+// Bundle-adjustment-shaped problem: cameras of size N, 3-d points each seen
+// by 2–4 cameras, 2-d residuals, every third one with a loss.
+template <int N>
+struct BaLike {
+  static constexpr int kCameras = 4;
+  static constexpr int kPoints = 12;
+  std::vector<double> cameras = std::vector<double>(N * kCameras);
+  std::vector<double> points = std::vector<double>(3 * kPoints);
+  ceres::CauchyLoss loss{1.0};
+  ceres::Problem problem{[] {
+    ceres::Problem::Options o;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return o;
+  }()};
+  int num_observations = 0;
+
+  // extras: stereo rows, a camera prior, a camera–camera row and a constant
+  // camera (all still within the compiled kernels' sizes).
+  explicit BaLike(bool extras, unsigned seed = 1) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> small(-0.1, 0.1), unit(-1.0, 1.0),
+        obs(-0.4, 0.4);
+    for (int i = 0; i < kCameras; ++i) {
+      double* c = camera(i);
+      for (int k = 0; k < 3; ++k) c[k] = small(rng);
+      for (int k = 3; k < 6; ++k) c[k] = 0.5 * unit(rng);
+      if (N == 9) {
+        c[6] = 1.0 + small(rng);
+        c[7] = small(rng);
+        c[8] = small(rng);
+      }
+    }
+    for (double& x : points) x = unit(rng);
+    int count = 0;
+    for (int j = 0; j < kPoints; ++j) {
+      std::vector<int> cams = {0, 1, 2, 3};
+      std::shuffle(cams.begin(), cams.end(), rng);
+      const int seen = 2 + j % 3;  // 2, 3 or 4 cameras
+      for (int s = 0; s < seen; ++s) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<BaObservation<N>, 2, N, 3>(
+                new BaObservation<N>(obs(rng), obs(rng))),
+            count % 3 == 0 ? &loss : nullptr, camera(cams[s]), point(j));
+        ++count;
+      }
+      if (extras && j % 4 == 1) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<StereoObservation<N>, 2, N, N, 3>(
+                new StereoObservation<N>(obs(rng))),
+            &loss, camera(cams[0]), camera(cams[1]), point(j));
+        ++count;
+      }
+    }
+    num_observations = count;
+    if (extras) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<CameraPrior<N>, N, N>(new CameraPrior<N>),
+          nullptr, camera(1));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<CameraPair<N>, 3, N, N>(new CameraPair<N>),
+          nullptr, camera(2), camera(1));
+      // Stereo rows with the constant camera in either slot: one reduced
+      // block in a three-block row.
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<StereoObservation<N>, 2, N, N, 3>(
+              new StereoObservation<N>(obs(rng))),
+          nullptr, camera(3), camera(0), point(0));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<StereoObservation<N>, 2, N, N, 3>(
+              new StereoObservation<N>(obs(rng))),
+          nullptr, camera(1), camera(3), point(2));
+      problem.SetParameterBlockConstant(camera(3));
+    }
+  }
+  double* camera(int i) { return cameras.data() + N * i; }
+  double* point(int j) { return points.data() + 3 * j; }
+
+  std::shared_ptr<ceres::ParameterBlockOrdering> Ordering(bool points_first) {
+    auto o = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (int j = 0; j < kPoints; ++j) o->AddElementToGroup(point(j), points_first ? 0 : 1);
+    for (int i = 0; i < kCameras; ++i) o->AddElementToGroup(camera(i), points_first ? 1 : 0);
+    return o;
+  }
+};
+
+// The mixed structure of the general path. Parameter blocks: points P_j
+// (3), a quaternion Q (4, QuaternionManifold, tangent 3), S (5,
+// SubsetManifold fixing coordinate 2, tangent 4), R (2), K (2, constant) and
+// U (2, used by no residual block).
+struct PointQuatR {  // 3 residuals: (P, Q, R)
+  explicit PointQuatR(const double* o) : o{o[0], o[1], o[2]} {}
+  template <typename T>
+  bool operator()(const T* p, const T* q, const T* r, T* res) const {
+    T y[3];
+    ceres::QuaternionRotatePoint(q, p, y);
+    res[0] = y[0] + r[0] - T(o[0]);
+    res[1] = y[1] * (T(1.0) + T(0.5) * r[1]) - T(o[1]);
+    res[2] = y[2] + r[0] * r[1] - T(o[2]);
+    return true;
+  }
+  double o[3];
+};
+struct PointSK {  // 1 residual: (P, S, K)
+  explicit PointSK(double o) : o(o) {}
+  template <typename T>
+  bool operator()(const T* p, const T* s, const T* k, T* res) const {
+    res[0] = s[0] * p[0] + s[1] * p[1] + s[2] * p[2] + s[3] * sin(p[0]) + s[4] +
+             k[0] * p[1] * p[2] + k[1] - T(o);
+    return true;
+  }
+  double o;
+};
+struct PointPrior {  // 3 residuals: (P)
+  explicit PointPrior(const double* t) : t{t[0], t[1], t[2]} {}
+  template <typename T>
+  bool operator()(const T* p, T* res) const {
+    for (int k = 0; k < 3; ++k) res[k] = T(2.0) * (p[k] - T(t[k]));
+    return true;
+  }
+  double t[3];
+};
+struct SQ {  // 1 residual: (S, Q)
+  template <typename T>
+  bool operator()(const T* s, const T* q, T* res) const {
+    res[0] = s[0] * q[0] + s[1] * q[1] + s[2] * q[0] + s[3] * q[2] * q[3] + s[4] - T(0.2);
+    return true;
+  }
+};
+struct RSQ {  // 3 residuals: (R, S, Q)
+  template <typename T>
+  bool operator()(const T* r, const T* s, const T* q, T* res) const {
+    res[0] = r[0] * s[0] + q[1] - T(0.1);
+    res[1] = r[1] * s[1] + q[2] * s[3] + T(0.3);
+    res[2] = r[0] + r[1] + q[3] * s[4];
+    return true;
+  }
+};
+struct RK {  // 3 residuals: (R, K)
+  template <typename T>
+  bool operator()(const T* r, const T* k, T* res) const {
+    res[0] = r[0] * k[0] - T(0.4);
+    res[1] = r[1] * k[1] + T(0.1);
+    res[2] = r[0] + r[1] * r[1];
+    return true;
+  }
+};
+struct KOnly {  // 1 residual: (K) — no tangent columns at all
+  template <typename T>
+  bool operator()(const T* k, T* res) const {
+    res[0] = k[0] - T(1.0);
+    return true;
+  }
+};
+
+struct Mixed {
+  static constexpr int kPoints = 5;
+  std::vector<double> points = std::vector<double>(3 * kPoints);
+  double q[4], s[5], r[2] = {0.3, -0.2}, k[2] = {1.2, 0.7}, u[2] = {0.5, 0.5};
+  ceres::HuberLoss loss{0.5};
+  ceres::QuaternionManifold quaternion;
+  ceres::SubsetManifold subset{5, {2}};
+  ceres::Problem problem{[] {
+    ceres::Problem::Options o;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return o;
+  }()};
+
+  explicit Mixed(unsigned seed = 3) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (double& x : points) x = unit(rng);
+    double norm = 0.0;
+    for (double& x : q) {
+      x = unit(rng);
+      norm += x * x;
+    }
+    for (double& x : q) x /= std::sqrt(norm);
+    for (double& x : s) x = unit(rng);
+    for (int j = 0; j < kPoints; ++j) {
+      const double o[3] = {unit(rng), unit(rng), unit(rng)};
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PointQuatR, 3, 3, 4, 2>(new PointQuatR(o)),
+          j % 2 == 0 ? &loss : nullptr, point(j), q, r);
+      if (j % 2 == 0) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<PointSK, 1, 3, 5, 2>(new PointSK(unit(rng))),
+            nullptr, point(j), s, k);
+      }
+    }
+    const double target[3] = {0.1, -0.3, 0.2};
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PointPrior, 3, 3>(new PointPrior(target)),
+        &loss, point(0));
+    // A prior at its target: r = 0 exactly, so the β term is dropped.
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PointPrior, 3, 3>(new PointPrior(point(1))),
+        nullptr, point(1));
+    // Blocks listed against their order of first use (Q, R, S): the reduced
+    // matrix's upper triangle is reached through transposed pairs.
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SQ, 1, 5, 4>(new SQ),
+                             nullptr, s, q);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RSQ, 3, 2, 5, 4>(new RSQ),
+                             &loss, r, s, q);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RK, 3, 2, 2>(new RK),
+                             nullptr, r, k);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KOnly, 1, 2>(new KOnly),
+                             nullptr, k);
+    problem.AddParameterBlock(u, 2);
+    problem.SetManifold(q, &quaternion);
+    problem.SetManifold(s, &subset);
+    problem.SetParameterBlockConstant(k);
+  }
+  double* point(int j) { return points.data() + 3 * j; }
+
+  std::shared_ptr<ceres::ParameterBlockOrdering> Ordering(std::vector<double*> first) {
+    auto o = std::make_shared<ceres::ParameterBlockOrdering>();
+    std::vector<double*> all = {q, s, r, k, u};
+    for (int j = 0; j < kPoints; ++j) all.push_back(point(j));
+    for (double* v : all) {
+      const bool in_first = std::find(first.begin(), first.end(), v) != first.end();
+      o->AddElementToGroup(v, in_first ? 0 : 1);
+    }
+    return o;
+  }
+};
+
+// ---------------------------------------------------------------------------
+// 1. Dense comparison.
+// ---------------------------------------------------------------------------
+
+struct Structure {
+  std::string name;
+  bool eliminate;
+  std::shared_ptr<ceres::ParameterBlockOrdering> ordering;
+  int expected_eliminated;  // −1: not checked
+};
+
+// Solves with every structure, thread count, damping and two random model
+// sets (one solver object per structure and thread count, reused across the
+// solves) and compares δ and max |g| with the dense reference.
+void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& structures,
+                      const std::string& what) {
+  const double kDamping[][2] = {{1e-3, 0.0}, {1.0, 0.0}, {1e-3, 1e-2}, {1.0, 1e-2}};
+  double worst = 0.0;
+  for (int threads : {1, 2}) {
+    ProblemData data(*problem, threads);
+    std::string error;
+    ASSERT_TRUE(data.Linearize(&error)) << error;
+    const int num_blocks = static_cast<int>(data.residual_blocks().size());
+    std::mt19937 rng(17);
+    std::vector<std::vector<BlockModel>> model_sets = {RandomModels(num_blocks, &rng),
+                                                       RandomModels(num_blocks, &rng)};
+    std::vector<DenseSystem> systems;
+    for (const auto& models : model_sets) systems.push_back(AssembleDense(problem, data, models));
+    for (const Structure& st : structures) {
+      SCOPED_TRACE(what + ", " + st.name + ", threads " + std::to_string(threads));
+      NormalEquationsSolver solver(data, st.eliminate, st.ordering.get());
+      ASSERT_TRUE(solver.ok()) << solver.error();
+      if (st.expected_eliminated >= 0) {
+        EXPECT_EQ(solver.num_eliminated_blocks(), st.expected_eliminated);
+      }
+      if (!st.eliminate) {
+        EXPECT_EQ(solver.num_eliminated_blocks(), 0);
+        EXPECT_EQ(solver.reduced_size(), data.tangent_size());
+      }
+      for (size_t m = 0; m < model_sets.size(); ++m) {
+        for (const auto& damping : kDamping) {
+          const double lambda = damping[0], floor = damping[1];
+          SCOPED_TRACE("models " + std::to_string(m) + ", lambda " +
+                       std::to_string(lambda) + ", floor " + std::to_string(floor));
+          const Eigen::VectorXd expected = DenseStep(systems[m], lambda, floor);
+          const NativeStep got = SolveNative(&solver, data, model_sets[m], lambda, floor);
+          ASSERT_TRUE(got.ok) << got.message;
+          ASSERT_TRUE(got.delta.allFinite());
+          const double error_norm = (got.delta - expected).norm() / expected.norm();
+          worst = std::max(worst, error_norm);
+          EXPECT_LT(error_norm, 1e-9) << "|delta| " << expected.norm();
+          const double g_max = systems[m].g.cwiseAbs().maxCoeff();
+          EXPECT_NEAR(got.gradient_max_norm, g_max, 1e-12 * g_max);
+        }
+      }
+      // Solve() again with the first setting: nothing of the previous solves
+      // may leak into the next, and with two threads the bits must repeat.
+      const NativeStep a = SolveNative(&solver, data, model_sets[0], 1e-3, 0.0);
+      const NativeStep b = SolveNative(&solver, data, model_sets[0], 1e-3, 0.0);
+      ASSERT_TRUE(a.ok && b.ok);
+      EXPECT_EQ(0, std::memcmp(a.delta.data(), b.delta.data(),
+                               sizeof(double) * a.delta.size()));
+      EXPECT_LT((a.delta - DenseStep(systems[0], 1e-3, 0.0)).norm(),
+                1e-9 * a.delta.norm());
+    }
+  }
+  std::printf("[ %s ] worst relative |delta - dense| = %.3g\n", what.c_str(), worst);
+}
+
+template <int N>
+void CompareBaLike(bool extras) {
+  BaLike<N> ba(extras);
+  std::vector<Structure> structures = {
+      {"no elimination", false, nullptr, 0},
+      {"automatic", true, nullptr, BaLike<N>::kPoints},
+      {"ordering {points}, {cameras}", true, ba.Ordering(true), BaLike<N>::kPoints},
+  };
+  if (!extras) {
+    // Cameras are independent too (no row touches two): eliminating them
+    // (size N, not 3) leaves the compiled kernels for the general path.
+    structures.push_back(
+        {"ordering {cameras}, {points}", true, ba.Ordering(false), BaLike<N>::kCameras});
+  }
+  CompareWithDense(&ba.problem, structures,
+                   "BA-like N=" + std::to_string(N) + (extras ? " with extras" : ""));
+}
+
+TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithSixDimCameras) {
+  CompareBaLike<6>(false);
+}
+TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithNineDimCameras) {
+  CompareBaLike<9>(false);
+}
+TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithExtraRowsSixDim) {
+  CompareBaLike<6>(true);
+}
+TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithExtraRowsNineDim) {
+  CompareBaLike<9>(true);
+}
+
+TEST(NormalEquationsSolver, MatchesDenseSolveOnMixedStructureWithManifolds) {
+  Mixed mx;
+  std::vector<double*> points;
+  for (int j = 0; j < Mixed::kPoints; ++j) points.push_back(mx.point(j));
+  const std::vector<Structure> structures = {
+      {"no elimination", false, nullptr, 0},
+      // U (no residual) and the five points.
+      {"automatic", true, nullptr, Mixed::kPoints + 1},
+      {"ordering {points}", true, mx.Ordering(points), Mixed::kPoints},
+      // A manifold block eliminated (ambient 4, tangent 3), coupled to
+      // everything else.
+      {"ordering {Q}", true, mx.Ordering({mx.q}), 1},
+      {"ordering {S, U}", true, mx.Ordering({mx.s, mx.u}), 2},
+      // A constant block in the first group is ignored.
+      {"ordering {points, K}", true,
+       mx.Ordering([&] {
+         std::vector<double*> v = points;
+         v.push_back(mx.k);
+         return v;
+       }()),
+       Mixed::kPoints},
+  };
+  CompareWithDense(&mx.problem, structures, "mixed");
+}
+
+// The reference's Jacobian really is ProblemData's (J P) in its column
+// layout: a guard on the test itself.
+TEST(NormalEquationsSolver, DenseReferenceUsesTheProblemDataLayout) {
+  Mixed mx;
+  ProblemData data(mx.problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  const int num_blocks = static_cast<int>(data.residual_blocks().size());
+  std::vector<BlockModel> unit(num_blocks);  // α = ε = 1, β = 0
+  const DenseSystem sys = AssembleDense(&mx.problem, data, unit);
+  // g = Σ (J P)ᵀ r, which ProblemData computes from its own buffers.
+  std::vector<double> gradient(data.tangent_size(), 0.0);
+  data.AccumulateGradient(std::vector<double>(num_blocks, 1.0), gradient.data());
+  for (int k = 0; k < data.tangent_size(); ++k) {
+    EXPECT_NEAR(sys.g[k], gradient[k], 1e-12 * (1.0 + std::abs(gradient[k]))) << k;
+  }
+  EXPECT_EQ(data.tangent_size(), 5 * 3 + 3 + 4 + 2 + 2);
+}
+
+// The models come from a BlockModeler when one is given.
+class TestModeler : public BlockModeler {
+ public:
+  BlockModel Model(int block, double squared_norm) const override {
+    BlockModel m;
+    m.alpha = 0.3 + 0.1 * (block % 7);
+    m.beta = squared_norm / (1.0 + squared_norm);
+    m.epsilon = 1.0 / (1.0 + 0.5 * squared_norm);
+    return m;
+  }
+};
+
+TEST(NormalEquationsSolver, ComputesTheModelsWithAModeler) {
+  for (int threads : {1, 2}) {
+    BaLike<6> ba(true, 5);
+    ProblemData data(ba.problem, threads);
+    std::string error;
+    ASSERT_TRUE(data.Linearize(&error)) << error;
+    const int num_blocks = static_cast<int>(data.residual_blocks().size());
+    TestModeler modeler;
+    std::vector<BlockModel> expected_models(num_blocks);
+    for (int i = 0; i < num_blocks; ++i) {
+      expected_models[i] = modeler.Model(i, data.squared_norm(i));
+    }
+    NormalEquationsSolver solver(data, true, nullptr);
+    ASSERT_TRUE(solver.ok()) << solver.error();
+    std::vector<BlockModel> models(num_blocks);  // overwritten by Solve
+    Eigen::VectorXd delta(data.tangent_size());
+    double g_max = 0.0;
+    std::string message;
+    ASSERT_TRUE(solver.Solve(&modeler, &models, 0.01, 1e-3, delta.data(), &g_max, &message))
+        << message;
+    for (int i = 0; i < num_blocks; ++i) {
+      EXPECT_EQ(models[i].alpha, expected_models[i].alpha);
+      EXPECT_EQ(models[i].beta, expected_models[i].beta);
+      EXPECT_EQ(models[i].epsilon, expected_models[i].epsilon);
+    }
+    const DenseSystem sys = AssembleDense(&ba.problem, data, expected_models);
+    const Eigen::VectorXd expected = DenseStep(sys, 0.01, 1e-3);
+    EXPECT_LT((delta - expected).norm(), 1e-9 * expected.norm());
+    EXPECT_NEAR(g_max, sys.g.cwiseAbs().maxCoeff(), 1e-12 * g_max);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// 2. Not positive definite.
+// ---------------------------------------------------------------------------
+
+// r_k = x − y − c_k: only the difference of x and y is observed.
+struct Difference {
+  explicit Difference(double c) : c(c) {}
+  template <typename T>
+  bool operator()(const T* x, const T* y, T* r) const {
+    r[0] = x[0] - y[0] - T(c);
+    r[1] = x[1] - y[1] + T(c);
+    return true;
+  }
+  double c;
+};
+
+struct GaugeProblem {
+  double x[2] = {0.5, -1.0}, y[2] = {2.0, 0.25};
+  ceres::Problem problem;
+  GaugeProblem() {
+    for (double c : {0.5, 1.0, -0.25, 2.0}) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Difference, 2, 2, 2>(new Difference(c)),
+          nullptr, x, y);
+    }
+  }
+};
+
+TEST(NormalEquationsSolver, ReportsAGaugeFreedomAsNotPositiveDefinite) {
+  GaugeProblem gp;
+  ProblemData data(gp.problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  const std::vector<BlockModel> models(data.residual_blocks().size());
+  for (bool eliminate : {false, true}) {
+    SCOPED_TRACE(eliminate ? "x eliminated" : "no elimination");
+    NormalEquationsSolver solver(data, eliminate, nullptr);
+    ASSERT_TRUE(solver.ok()) << solver.error();
+    EXPECT_EQ(solver.num_eliminated_blocks(), eliminate ? 1 : 0);
+    NativeStep s = SolveNative(&solver, data, models, 0.0, 0.0);
+    EXPECT_FALSE(s.ok);
+    EXPECT_NE(s.message.find("not positive definite"), std::string::npos) << s.message;
+    // The gradient is reported even so: Σ Jᵀ r = (Σ r, −Σ r).
+    EXPECT_NEAR(s.gradient_max_norm, 0.5 + 1.0 - 0.25 + 2.0 + 4 * 1.5, 1e-12);
+    // Any damping makes it solvable, and the step is the dense one.
+    const DenseSystem sys = AssembleDense(&gp.problem, data, models);
+    for (const auto& [lambda, floor] : {std::pair{1e-6, 0.0}, std::pair{0.0, 1e-3}}) {
+      s = SolveNative(&solver, data, models, lambda, floor);
+      ASSERT_TRUE(s.ok) << s.message;
+      const Eigen::VectorXd expected = DenseStep(sys, lambda, floor);
+      EXPECT_LT((s.delta - expected).norm(), 1e-9 * expected.norm());
+    }
+  }
+}
+
+// A point observed along one direction only: its own 3×3 block is singular.
+struct OneDirection {
+  template <typename T>
+  bool operator()(const T* p, const T* c, T* r) const {
+    r[0] = p[0] + p[1] - c[0];
+    return true;
+  }
+};
+struct Anchor {
+  template <typename T>
+  bool operator()(const T* c, T* r) const {
+    r[0] = c[0] - T(1.0);
+    return true;
+  }
+};
+
+TEST(NormalEquationsSolver, ReportsASingularEliminatedBlockAsNotPositiveDefinite) {
+  double p[3] = {0.1, 0.2, 0.3}, c[1] = {0.5};
+  ceres::Problem problem;
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OneDirection, 1, 3, 1>(
+                               new OneDirection),
+                           nullptr, p, c);
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Anchor, 1, 1>(new Anchor),
+                           nullptr, c);
+  ProblemData data(problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  ordering->AddElementToGroup(p, 0);
+  ordering->AddElementToGroup(c, 1);
+  NormalEquationsSolver solver(data, true, ordering.get());
+  ASSERT_TRUE(solver.ok()) << solver.error();
+  ASSERT_EQ(solver.num_eliminated_blocks(), 1);
+  EXPECT_EQ(solver.reduced_size(), 1);
+  const std::vector<BlockModel> models(data.residual_blocks().size());
+  NativeStep s = SolveNative(&solver, data, models, 0.0, 0.0);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("not positive definite"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("eliminated"), std::string::npos) << s.message;
+  s = SolveNative(&solver, data, models, 1e-4, 0.0);
+  ASSERT_TRUE(s.ok) << s.message;
+  const Eigen::VectorXd expected = DenseStep(AssembleDense(&problem, data, models), 1e-4, 0.0);
+  EXPECT_LT((s.delta - expected).norm(), 1e-9 * expected.norm());
+}
+
+// ---------------------------------------------------------------------------
+// 3. Orderings and the eliminated set.
+// ---------------------------------------------------------------------------
+
+TEST(NormalEquationsSolver, RefusesAFirstGroupThatIsNotAnIndependentSet) {
+  BaLike<6> ba(false);
+  ProblemData data(ba.problem, 1);
+  // A point and a camera that observes it.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  std::vector<double*> first_row;
+  {
+    std::vector<ceres::ResidualBlockId> ids;
+    ba.problem.GetResidualBlocks(&ids);
+    ba.problem.GetParameterBlocksForResidualBlock(ids[0], &first_row);
+  }
+  for (int i = 0; i < BaLike<6>::kCameras; ++i) {
+    const bool first = ba.camera(i) == first_row[0];
+    ordering->AddElementToGroup(ba.camera(i), first ? 0 : 1);
+  }
+  for (int j = 0; j < BaLike<6>::kPoints; ++j) ordering->AddElementToGroup(ba.point(j), 0);
+  NormalEquationsSolver solver(data, true, ordering.get());
+  EXPECT_FALSE(solver.ok());
+  EXPECT_NE(solver.error().find("independent set"), std::string::npos) << solver.error();
+
+  // Without elimination the ordering does not matter.
+  NormalEquationsSolver unordered(data, false, ordering.get());
+  EXPECT_TRUE(unordered.ok()) << unordered.error();
+  EXPECT_EQ(unordered.num_eliminated_blocks(), 0);
+}
+
+TEST(NormalEquationsSolver, EliminatesTheFirstGroupOrAnAutomaticIndependentSet) {
+  BaLike<6> ba(false);
+  ProblemData data(ba.problem, 1);
+  const int point_size = 3 * BaLike<6>::kPoints;
+  const int camera_size = 6 * BaLike<6>::kCameras;
+  ASSERT_EQ(data.tangent_size(), point_size + camera_size);
+
+  NormalEquationsSolver points_first(data, true, ba.Ordering(true).get());
+  ASSERT_TRUE(points_first.ok()) << points_first.error();
+  EXPECT_EQ(points_first.num_eliminated_blocks(), BaLike<6>::kPoints);
+  EXPECT_EQ(points_first.reduced_size(), camera_size);
+
+  NormalEquationsSolver cameras_first(data, true, ba.Ordering(false).get());
+  ASSERT_TRUE(cameras_first.ok()) << cameras_first.error();
+  EXPECT_EQ(cameras_first.num_eliminated_blocks(), BaLike<6>::kCameras);
+  EXPECT_EQ(cameras_first.reduced_size(), point_size);
+
+  // Automatic (no ordering, or one group): the points, as Ceres chooses.
+  NormalEquationsSolver automatic(data, true, nullptr);
+  ASSERT_TRUE(automatic.ok()) << automatic.error();
+  EXPECT_EQ(automatic.num_eliminated_blocks(), BaLike<6>::kPoints);
+  EXPECT_EQ(automatic.reduced_size(), camera_size);
+  ceres::ParameterBlockOrdering one_group;
+  for (int j = 0; j < BaLike<6>::kPoints; ++j) one_group.AddElementToGroup(ba.point(j), 0);
+  for (int i = 0; i < BaLike<6>::kCameras; ++i) one_group.AddElementToGroup(ba.camera(i), 0);
+  NormalEquationsSolver single(data, true, &one_group);
+  ASSERT_TRUE(single.ok()) << single.error();
+  EXPECT_EQ(single.num_eliminated_blocks(), BaLike<6>::kPoints);
+
+  NormalEquationsSolver none(data, false, ba.Ordering(true).get());
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none.num_eliminated_blocks(), 0);
+  EXPECT_EQ(none.reduced_size(), data.tangent_size());
+}
+
+// ---------------------------------------------------------------------------
+// 4.–5. Through the public API.
+// ---------------------------------------------------------------------------
+
+struct SceneRun {
+  Summary summary;
+  std::vector<double> costs;                // per iteration
+  std::vector<std::vector<double>> states;  // cameras and points, per iteration
+};
+
+// Records the iterate (every camera and point) after each iteration.
+class StateRecorder : public IterationCallback {
+ public:
+  StateRecorder(const bal::BalProblem* bal, std::vector<std::vector<double>>* states)
+      : bal_(bal), states_(states) {}
+  ceres::CallbackReturnType operator()(const IterationRecord&) override {
+    std::vector<double> x;
+    for (int i = 0; i < bal_->num_cameras(); ++i) {
+      x.insert(x.end(), bal_->camera(i), bal_->camera(i) + 9);
+    }
+    for (int j = 0; j < bal_->num_points(); ++j) {
+      x.insert(x.end(), bal_->point(j), bal_->point(j) + 3);
+    }
+    states_->push_back(std::move(x));
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const bal::BalProblem* bal_;
+  std::vector<std::vector<double>>* states_;
+};
+
+struct SceneSetup {
+  bal::CameraModel camera_model = bal::CameraModel::kSsba;
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
+  bool points_first_ordering = true;
+  bool bad_ordering = false;  // a camera in the first group with the points
+  bool bound = false;         // a lower bound on one point coordinate
+  // Camera 0 and point 0 held constant: no gauge freedom left, so the
+  // steps are well conditioned and native and Ceres agree to round-off.
+  // With the 7-dof gauge of bundle adjustment and λ down to 1e-8 the Schur
+  // complement loses ~5 digits along the gauge (in either implementation:
+  // a hand-written Eigen Schur solve loses as many), which moves the
+  // iterates along the gauge by ~1e-4 of their displacement and the costs
+  // by ~1e-8.
+  bool fix_gauge = true;
+  ScaleHandling scale_handling = ScaleHandling::kEliminated;
+  int num_points = 70;
+  int iterations = 20;
+  int num_threads = 1;
+};
+
+// A synthetic scene of 5 cameras, ~250 observations, 20 % gross outliers;
+// the start is a tenth of the scene's default perturbation away from the
+// truth (a few pixels) and τ = 3 px, so that most inliers carry weight from
+// the start and every method has something to do.
+SceneRun RunScene(Method method, StepLinearSolver step_solver, const SceneSetup& setup) {
+  bal::SyntheticSceneOptions scene;
+  scene.num_cameras = 5;
+  scene.num_points = setup.num_points;
+  scene.observation_probability = 0.7;
+  scene.outlier_fraction = 0.2;
+  scene.seed = 11;
+  scene.camera_rotation_perturbation *= 0.1;
+  scene.camera_translation_perturbation *= 0.1;
+  scene.point_perturbation *= 0.1;
+  bal::BalProblem bal = bal::MakeSyntheticScene(scene, nullptr);
+  SmoothTruncatedLoss loss(3.0);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  bal::BuildProblem(setup.camera_model, &bal, &loss, &problem);
+  if (setup.bound) problem.SetParameterLowerBound(bal.mutable_point(1), 0, -100.0);
+  if (setup.fix_gauge) {
+    problem.SetParameterBlockConstant(bal.mutable_camera(0));
+    problem.SetParameterBlockConstant(bal.mutable_point(0));
+  }
+
+  Options options;
+  options.method = method;
+  options.max_num_iterations = setup.iterations;
+  options.final_irls_iterations = 3;
+  options.gnc_levels = 3;
+  options.function_tolerance = 0.0;
+  options.step_linear_solver = step_solver;
+  options.scale_handling = setup.scale_handling;
+  options.solver_options.linear_solver_type = setup.linear_solver;
+  options.solver_options.num_threads = setup.num_threads;
+  if (setup.points_first_ordering || setup.bad_ordering) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (int j = 0; j < bal.num_points(); ++j) {
+      ordering->AddElementToGroup(bal.mutable_point(j), 0);
+    }
+    for (int i = 0; i < bal.num_cameras(); ++i) {
+      ordering->AddElementToGroup(bal.mutable_camera(i),
+                                  setup.bad_ordering && i == 1 ? 0 : 1);
+    }
+    options.solver_options.linear_solver_ordering = ordering;
+  }
+  SceneRun run;
+  StateRecorder recorder(&bal, &run.states);
+  options.callbacks.push_back(&recorder);
+  Solve(options, &problem, &run.summary);
+  for (const IterationRecord& r : run.summary.iterations) run.costs.push_back(r.cost);
+  return run;
+}
+
+double RelativeDifference(double a, double b) {
+  return std::abs(a - b) / std::max(std::abs(a), std::abs(b));
+}
+
+// Runs the method with native and with Ceres steps and compares the cost of
+// every iteration and the final cost (to cost_tolerance, relative) and the
+// iterates of iterations 1–5, relative to how far they moved from the start
+// (to state_tolerance; skipped if negative). The costs are second order in
+// a step's error near a minimum, the iterates first order.
+//
+// How much a wrong step moves these, measured with Ceres steps on the
+// gauge-fixed scene against Ceres steps with a perturbed setting (so that
+// the tolerances below mean something): relative_damping_floor 0 instead of
+// 1e-8 moves the iterates by 1e-8 (ASKER) to 1e-3 (IRLS); 1e-7 instead of
+// 1e-8 by 2e-4 to 3e-3; initial λ 1 % off by 2e-7 (GNC) to 2e-3 (ASKER).
+void CompareNativeAndCeres(Method method, const SceneSetup& setup, double cost_tolerance,
+                           double state_tolerance) {
+  const SceneRun native = RunScene(method, StepLinearSolver::kNative, setup);
+  const SceneRun ceres = RunScene(method, StepLinearSolver::kCeres, setup);
+  ASSERT_TRUE(native.summary.IsSolutionUsable()) << native.summary.message;
+  ASSERT_TRUE(ceres.summary.IsSolutionUsable()) << ceres.summary.message;
+  EXPECT_EQ(native.summary.step_linear_solver_used, StepLinearSolver::kNative);
+  EXPECT_EQ(ceres.summary.step_linear_solver_used, StepLinearSolver::kCeres);
+  EXPECT_EQ(native.summary.initial_cost, ceres.summary.initial_cost);
+  // The runs did something.
+  EXPECT_LT(native.summary.final_cost, 0.5 * native.summary.initial_cost);
+  ASSERT_EQ(native.costs.size(), static_cast<size_t>(setup.iterations + 1));
+  ASSERT_EQ(native.costs.size(), ceres.costs.size());
+  double worst_cost = 0.0;
+  for (size_t k = 0; k < native.costs.size(); ++k) {
+    worst_cost = std::max(worst_cost, RelativeDifference(native.costs[k], ceres.costs[k]));
+  }
+  const double final_difference =
+      RelativeDifference(native.summary.final_cost, ceres.summary.final_cost);
+  ASSERT_EQ(native.states.size(), ceres.states.size());
+  double worst_state = 0.0;
+  for (size_t k = 1; k < native.states.size() && k <= 5; ++k) {
+    double diff = 0.0, moved = 0.0;
+    for (size_t c = 0; c < native.states[k].size(); ++c) {
+      diff += std::pow(native.states[k][c] - ceres.states[k][c], 2);
+      moved += std::pow(ceres.states[k][c] - ceres.states[0][c], 2);
+    }
+    ASSERT_GT(moved, 0.0) << "iteration " << k << " did not move";
+    worst_state = std::max(worst_state, std::sqrt(diff / moved));
+  }
+  std::printf("[ %s, %s%s ] native vs ceres: cost (all %d iterations) %.3g, final cost %.3g "
+              "(%.12g), iterates 1-5 %.3g\n",
+              MethodToString(method), ceres::LinearSolverTypeToString(setup.linear_solver),
+              setup.fix_gauge ? ", gauge fixed" : "", setup.iterations, worst_cost,
+              final_difference, native.summary.final_cost, worst_state);
+  EXPECT_LT(worst_cost, cost_tolerance);
+  EXPECT_LT(final_difference, cost_tolerance);
+  if (state_tolerance >= 0.0) EXPECT_LT(worst_state, state_tolerance);
+}
+
+// Gauge fixed, 6-d cameras: measured ≤ 3e-12 (costs) and ≤ 1.3e-9
+// (iterates); 9-d cameras, 2 threads: ≤ 4.5e-12 and ≤ 4.4e-9.
+constexpr double kFixedCostTolerance = 1e-10;
+constexpr double kFixedStateTolerance = 1e-8;
+constexpr double kFixedStateTolerance9 = 3e-8;
+// Gauge free: measured ≤ 1.8e-8 (costs, IRLS); the iterates differ along
+// the gauge by up to 2e-4 of their displacement, so they are not compared.
+constexpr double kFreeCostTolerance = 1e-6;
+
+SceneSetup GaugeFree() {
+  SceneSetup s;
+  s.fix_gauge = false;
+  return s;
+}
+
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForAsker) {
+  CompareNativeAndCeres(Method::kAsker, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
+  CompareNativeAndCeres(Method::kAsker, GaugeFree(), kFreeCostTolerance, -1.0);
+}
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForIrls) {
+  CompareNativeAndCeres(Method::kIrls, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
+  CompareNativeAndCeres(Method::kIrls, GaugeFree(), kFreeCostTolerance, -1.0);
+}
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForGnc) {
+  CompareNativeAndCeres(Method::kGnc, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
+  CompareNativeAndCeres(Method::kGnc, GaugeFree(), kFreeCostTolerance, -1.0);
+}
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForLmMoo) {
+  CompareNativeAndCeres(Method::kLmMoo, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
+  CompareNativeAndCeres(Method::kLmMoo, GaugeFree(), kFreeCostTolerance, -1.0);
+}
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsWithNineDimCamerasAndTwoThreads) {
+  SceneSetup setup;
+  setup.camera_model = bal::CameraModel::kBal;
+  setup.points_first_ordering = false;  // automatic elimination
+  setup.num_threads = 2;
+  CompareNativeAndCeres(Method::kAsker, setup, kFixedCostTolerance, kFixedStateTolerance9);
+  CompareNativeAndCeres(Method::kIrls, setup, kFixedCostTolerance, kFixedStateTolerance9);
+  // The native steps do not depend on thread timing (Ceres' do: its
+  // side of the comparison above varies by ~1e-9 from run to run).
+  for (Method method : {Method::kAsker, Method::kIrls}) {
+    const SceneRun a = RunScene(method, StepLinearSolver::kNative, setup);
+    const SceneRun b = RunScene(method, StepLinearSolver::kNative, setup);
+    ASSERT_EQ(a.states.size(), b.states.size());
+    for (size_t k = 0; k < a.states.size(); ++k) {
+      EXPECT_TRUE(a.states[k] == b.states[k]) << MethodToString(method) << " iteration " << k;
+    }
+  }
+}
+
+// Native for the Schur and normal-Cholesky solvers, with the same steps as
+// Ceres'.
+TEST(NativeStepLinearSolver, RunsForTheSchurAndNormalCholeskySolvers) {
+  for (ceres::LinearSolverType type :
+       {ceres::DENSE_SCHUR, ceres::SPARSE_NORMAL_CHOLESKY, ceres::DENSE_NORMAL_CHOLESKY}) {
+    SCOPED_TRACE(ceres::LinearSolverTypeToString(type));
+    SceneSetup s;
+    s.linear_solver = type;
+    s.num_points = 30;
+    s.iterations = 8;
+    // The normal-Cholesky solvers eliminate nothing: no ordering needed.
+    s.points_first_ordering = type == ceres::DENSE_SCHUR;
+    CompareNativeAndCeres(Method::kIrls, s, kFixedCostTolerance, kFixedStateTolerance);
+    CompareNativeAndCeres(Method::kAsker, s, kFixedCostTolerance, kFixedStateTolerance);
+  }
+}
+
+StepLinearSolver UsedFor(SceneSetup setup, StepLinearSolver asked = StepLinearSolver::kNative) {
+  setup.num_points = 30;
+  setup.iterations = 3;
+  const SceneRun run = RunScene(Method::kAsker, asked, setup);
+  if (!setup.bad_ordering) {
+    // The fallback still solves, with the linear solver asked for (Ceres
+    // itself may pick another for the explicit scales' structure).
+    EXPECT_EQ(run.summary.termination_type, ceres::NO_CONVERGENCE) << run.summary.message;
+    EXPECT_LT(run.summary.final_cost, 0.5 * run.summary.initial_cost);
+    if (setup.scale_handling == ScaleHandling::kEliminated) {
+      EXPECT_EQ(run.summary.linear_solver_type_used, setup.linear_solver);
+    }
+  }
+  return run.summary.step_linear_solver_used;
+}
+
+TEST(NativeStepLinearSolver, FallsBackToCeresWhereItDoesNotApply) {
+  {
+    SceneSetup s;
+    s.bound = true;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "a bound";
+  }
+  for (ceres::LinearSolverType type : {ceres::ITERATIVE_SCHUR, ceres::DENSE_QR, ceres::CGNR}) {
+    SceneSetup s;
+    s.linear_solver = type;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << ceres::LinearSolverTypeToString(type);
+  }
+  {
+    SceneSetup s;
+    s.bad_ordering = true;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "first group not independent";
+  }
+  {
+    SceneSetup s;
+    s.scale_handling = ScaleHandling::kExplicitBlocks;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "explicit scales";
+  }
+  EXPECT_EQ(UsedFor(SceneSetup{}, StepLinearSolver::kCeres), StepLinearSolver::kCeres);
+  for (ceres::LinearSolverType type : {ceres::SPARSE_SCHUR, ceres::DENSE_SCHUR,
+                                       ceres::SPARSE_NORMAL_CHOLESKY,
+                                       ceres::DENSE_NORMAL_CHOLESKY}) {
+    SceneSetup s;
+    s.linear_solver = type;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kNative) << ceres::LinearSolverTypeToString(type);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Regressions: bugs found by these tests, fixed.
+// ---------------------------------------------------------------------------
+
+// With λ = floor = 0 a singular reduced matrix was only reported when
+// CHOLMOD met an exactly zero pivot: for small systems CHOLMOD picks a
+// simplicial LDLᵀ factorisation, which stops at D_kk == 0 but not at
+// D_kk < 0. Here (a gauge freedom: the residuals see only x − y) D comes out
+// as (1.37, 0.383, −3.2e-32, 0.383) with status CHOLMOD_OK, and Solve()
+// returned a step whose gauge component is round-off, where Eigen's LLT of
+// the same matrix (and InvertPositiveDefinite for an eliminated block)
+// fails. Over 400 random instances Solve() succeeded 191 times before the
+// fix; Eigen's LLT failed 376 times.
+struct LinearDifference {
+  explicit LinearDifference(const double* a) : a{a[0], a[1], a[2], a[3]} {}
+  template <typename T>
+  bool operator()(const T* x, const T* y, T* r) const {
+    const T d0 = x[0] - y[0], d1 = x[1] - y[1];
+    r[0] = a[0] * d0 + a[1] * d1 - T(0.3);
+    r[1] = a[2] * d0 + a[3] * d1 + T(0.7);
+    return true;
+  }
+  double a[4];
+};
+
+TEST(NormalEquationsSolverRegression, NegativeRoundOffPivotIsReportedAsNotPositiveDefinite) {
+  double x[2] = {0.79401961499116069, 0.82633087963783547};
+  double y[2] = {0.79299873343864435, -0.19545234660486466};
+  const double a[3][4] = {
+      {0.81135491730348863, 0.049490802272204926, -0.67906119944521837, -0.72531228634184797},
+      {0.65793823649128114, 0.6088357423779589, 0.61401324825405923, 0.28886280089543859},
+      {0.37750145023839976, 0.28276257629901602, 0.20618927270622422, 0.51465047782392381}};
+  ceres::Problem problem;
+  for (const auto& ak : a) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<LinearDifference, 2, 2, 2>(new LinearDifference(ak)),
+        nullptr, x, y);
+  }
+  ProblemData data(problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  const std::vector<BlockModel> models = {{0.97003634499294, 0.0, 0.60127641701736823, 0.0},
+                                          {0.50559479325524115, 0.0, 0.98502948405865354, 0.0},
+                                          {0.78346334209706203, 0.0, 0.14157833939203757, 0.0}};
+  const DenseSystem sys = AssembleDense(&problem, data, models);
+  ASSERT_NE(Eigen::LLT<Eigen::MatrixXd>(sys.H).info(), Eigen::Success);
+  NormalEquationsSolver solver(data, false, nullptr);
+  ASSERT_TRUE(solver.ok());
+  const NativeStep s = SolveNative(&solver, data, models, 0.0, 0.0);
+  EXPECT_FALSE(s.ok) << "|delta| = " << s.delta.norm();
+  EXPECT_NE(s.message.find("not positive definite"), std::string::npos) << s.message;
+}
+
+// When kNative falls back to kCeres because the first ordering group is not
+// an independent set, every ceres::Solve of the shadow problem fails in
+// preprocessing (plain ceres::Solve reports FAILURE). StepSolver::Compute()
+// used to turn each failure into a zero step (refused_gradient_max_norm_
+// kept its initial 0 ≤ kStationaryGradient): IRLS ended with NO_CONVERGENCE
+// without moving, ASKER with CONVERGENCE ("Feasible and stationary"), and
+// Ceres' error never reached the user. Now the run ends with FAILURE and
+// Ceres' message.
+TEST(StepSolverRegression, NonIndependentFirstGroupIsReportedAsAFailure) {
+  for (Method method : {Method::kAsker, Method::kIrls}) {
+    SCOPED_TRACE(MethodToString(method));
+    SceneSetup s;
+    s.bad_ordering = true;
+    s.num_points = 30;
+    s.iterations = 5;
+    const SceneRun run = RunScene(method, StepLinearSolver::kNative, s);
+    EXPECT_EQ(run.summary.step_linear_solver_used, StepLinearSolver::kCeres);
+    EXPECT_EQ(run.summary.termination_type, ceres::FAILURE) << run.summary.message;
+    EXPECT_NE(run.summary.message.find("linear solver cannot solve this problem"),
+              std::string::npos)
+        << run.summary.message;
+    EXPECT_FALSE(run.summary.IsSolutionUsable());
+  }
+}
+
+}  // namespace
+}  // namespace internal
+}  // namespace ceres_asker
