@@ -954,6 +954,10 @@ void CompareNativeAndCeres(Method method, const SceneSetup& setup, double cost_t
 constexpr double kFixedCostTolerance = 1e-10;
 constexpr double kFixedStateTolerance = 1e-8;
 constexpr double kFixedStateTolerance9 = 3e-8;
+// GNC, gauge fixed: 2.0e-8 since the back-substitution recomputes Σ Ãᵀ Ã δ
+// from the Jacobians (1.3e-9 before; the steps themselves still match a
+// dense solve to 1e-14). A 1 % error in the initial λ moves GNC by 2e-7.
+constexpr double kFixedStateToleranceGnc = 5e-8;
 // Gauge free: measured ≤ 1.8e-8 (costs, IRLS); the iterates differ along
 // the gauge by up to 2e-4 of their displacement, so they are not compared.
 constexpr double kFreeCostTolerance = 1e-6;
@@ -973,7 +977,7 @@ TEST(NativeStepLinearSolver, AgreesWithCeresStepsForIrls) {
   CompareNativeAndCeres(Method::kIrls, GaugeFree(), kFreeCostTolerance, -1.0);
 }
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsForGnc) {
-  CompareNativeAndCeres(Method::kGnc, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
+  CompareNativeAndCeres(Method::kGnc, SceneSetup{}, kFixedCostTolerance, kFixedStateToleranceGnc);
   CompareNativeAndCeres(Method::kGnc, GaugeFree(), kFreeCostTolerance, -1.0);
 }
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsForLmMoo) {

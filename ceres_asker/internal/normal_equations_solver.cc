@@ -54,8 +54,11 @@ struct NormalEquationsSolver::ThreadScratch {
   // slot has no tangent columns) and width.
   std::vector<int> slot_column, slot_width;
   int columns = 0;
-  // F_ja E⁻¹ for the current eliminated block, and E⁻¹ before it is kept.
-  std::vector<double> w, inverse;
+  // The current eliminated block's couplings C_x = Σ A_eᵀ A_x and
+  // V_x = E⁻¹ C_x, and a work area for the inversion.
+  std::vector<double> couplings, w, inverse;
+  // The back-substitution's Σ_x A_x δ_x of one residual block.
+  std::vector<double> step;
   // The reduced system's accumulators: values (null = CHOLMOD's own array,
   // for thread 0), gradient, column norms and the Schur correction of the
   // right-hand side.
@@ -278,11 +281,15 @@ void NormalEquationsSolver::BuildStructure(
 
   // The reduced matrix's block pattern (upper triangle, whole diagonal
   // blocks: CHOLMOD reads only the upper triangle).
-  column_rows_.assign(num_f, {});
-  for (int a = 0; a < num_f; ++a) column_rows_[a].push_back(a);
+  std::vector<std::vector<int>> column_rows(num_f);
+  for (int f = 0; f < num_f; ++f) column_rows[f].push_back(f);
+  // Kept sorted and unique as they grow: a chunk of k blocks has k² pairs,
+  // most of them seen before.
   auto add_pair = [&](int a, int b) {
     if (a > b) std::swap(a, b);
-    column_rows_[b].push_back(a);
+    std::vector<int>& rows = column_rows[b];
+    const auto it = std::lower_bound(rows.begin(), rows.end(), a);
+    if (it == rows.end() || *it != a) rows.insert(it, a);
   };
   for (int i = 0; i < num_blocks; ++i) {
     const ResidualBlock& b = blocks[i];
@@ -299,51 +306,36 @@ void NormalEquationsSolver::BuildStructure(
       for (int y = x + 1; y < chunk_start_[e + 1]; ++y) add_pair(chunk_[x], chunk_[y]);
     }
   }
-  std::vector<std::vector<int>> row_offsets(num_f);
+  // The block pattern in CSR by block column, each block's row offset in
+  // its column, and the scalar CSC column pointers.
+  block_col_start_.assign(num_f + 1, 0);
   colptr_.assign(reduced_size_ + 1, 0);
   for (int b = 0; b < num_f; ++b) {
-    std::vector<int>& rows = column_rows_[b];
-    std::sort(rows.begin(), rows.end());
-    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
     int height = 0;
-    for (int a : rows) {
-      row_offsets[b].push_back(height);
+    for (int a : column_rows[b]) {
+      block_rows_.push_back(a);
+      block_row_offset_.push_back(height);
       height += f_size_[a];
     }
+    block_col_start_[b + 1] = static_cast<int>(block_rows_.size());
     for (int c = 0; c < f_size_[b]; ++c) {
       colptr_[f_offset_[b] + c + 1] = height;
     }
+    std::vector<int>().swap(column_rows[b]);
   }
   for (int c = 0; c < reduced_size_; ++c) colptr_[c + 1] += colptr_[c];
-  auto row_offset = [&](int a, int b) {
-    if (a > b) std::swap(a, b);
-    const std::vector<int>& rows = column_rows_[b];
-    const size_t k = std::lower_bound(rows.begin(), rows.end(), a) - rows.begin();
-    return row_offsets[b][k];
-  };
-
-  // Offsets of every pair a residual block or a chunk writes.
-  pair_start_.assign(num_blocks + 1, 0);
-  for (int i = 0; i < num_blocks; ++i) {
-    const ResidualBlock& b = blocks[i];
-    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
-      if (role_[b.parameter_blocks[x]] != kReduced) continue;
-      for (size_t y = x; y < b.parameter_blocks.size(); ++y) {
-        if (role_[b.parameter_blocks[y]] != kReduced) continue;
-        pair_offset_.push_back(row_offset(index_[b.parameter_blocks[x]],
-                                          index_[b.parameter_blocks[y]]));
+  // With few reduced blocks (the cameras of bundle adjustment) a dense
+  // table of the offsets is smaller than the pattern itself; otherwise they
+  // are looked up in the pattern.
+  const size_t table_size = static_cast<size_t>(num_f) * (num_f + 1) / 2;
+  if (table_size <= 4 * block_rows_.size() + 4096) {
+    pair_table_.assign(table_size, -1);
+    for (int b = 0; b < num_f; ++b) {
+      for (int k = block_col_start_[b]; k < block_col_start_[b + 1]; ++k) {
+        pair_table_[static_cast<size_t>(b) * (b + 1) / 2 + block_rows_[k]] =
+            block_row_offset_[k];
       }
     }
-    pair_start_[i + 1] = static_cast<int>(pair_offset_.size());
-  }
-  chunk_pair_start_.assign(num_e + 1, 0);
-  for (int e = 0; e < num_e; ++e) {
-    for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
-      for (int y = x; y < chunk_start_[e + 1]; ++y) {
-        chunk_pair_offset_.push_back(row_offset(chunk_[x], chunk_[y]));
-      }
-    }
-    chunk_pair_start_[e + 1] = static_cast<int>(chunk_pair_offset_.size());
   }
 
   // Storage of what the back-substitution needs.
@@ -366,7 +358,6 @@ void NormalEquationsSolver::BuildStructure(
   coupling_offset_[chunk_.size()] = coupling_total;
   e_matrices_.assign(e_matrix_offset_[num_e], 0.0);
   e_vectors_.assign(e_vector_offset_[num_e], 0.0);
-  couplings_.assign(coupling_total, 0.0);
   int max_e = 0;
   for (int n : e_size_) max_e = std::max(max_e, n);
 
@@ -388,7 +379,8 @@ void NormalEquationsSolver::BuildStructure(
     for (int b = 0; b < num_f; ++b) {
       for (int c2 = 0; c2 < f_size_[b]; ++c2) {
         int* out = rows + colptr_[f_offset_[b] + c2];
-        for (int a : column_rows_[b]) {
+        for (int k = block_col_start_[b]; k < block_col_start_[b + 1]; ++k) {
+          const int a = block_rows_[k];
           for (int r = 0; r < f_size_[a]; ++r) *out++ = f_offset_[a] + r;
         }
       }
@@ -408,6 +400,7 @@ void NormalEquationsSolver::BuildStructure(
     auto s = std::make_unique<ThreadScratch>();
     s->a.assign(static_cast<size_t>(max_residuals_) * max_columns_, 0.0);
     s->e.assign(max_residuals_, 0.0);
+    s->step.assign(max_residuals_, 0.0);
     s->ambient.assign(static_cast<size_t>(max_residuals_) * max_ambient_, 0.0);
     int max_slots = 0;
     for (int i = 0; i < num_blocks; ++i) {
@@ -416,6 +409,7 @@ void NormalEquationsSolver::BuildStructure(
     s->slot_column.assign(max_slots, -1);
     s->slot_width.assign(max_slots, 0);
     s->w.assign(max_chunk_coupling_, 0.0);
+    s->couplings.assign(max_chunk_coupling_, 0.0);
     s->inverse.assign(static_cast<size_t>(max_e) * max_e, 0.0);
     if (t == 0) {
       s->values = reduced_size_ > 0 ? static_cast<double*>(cholmod_->matrix->x) : nullptr;
@@ -523,7 +517,6 @@ void NormalEquationsSolver::AccumulateReduced(int block,
   const int columns = s->columns;
   const double* a = s->a.data();
   const int num_slots = static_cast<int>(b.parameter_blocks.size());
-  int pair = pair_start_[block];
   for (int x = 0; x < num_slots; ++x) {
     const int jx = b.parameter_blocks[x];
     if (role_[jx] != kReduced) continue;
@@ -551,7 +544,7 @@ void NormalEquationsSolver::AccumulateReduced(int block,
           const int first = colptr_[f_offset_[fx]];
           const int height = colptr_[f_offset_[fx] + 1] - first;
           Eigen::Map<Eigen::Matrix<double, kF, kF>, 0, Stride> block(
-              s->values + first + pair_offset_[pair], Stride(height));
+              s->values + first + PairOffset(fx, fx), Stride(height));
           block.noalias() += af.transpose() * af;
           return;
         }
@@ -571,7 +564,7 @@ void NormalEquationsSolver::AccumulateReduced(int block,
       const int jy = b.parameter_blocks[y];
       if (role_[jy] != kReduced) continue;
       const int fy = index_[jy];
-      const int offset = pair_offset_[pair++];
+      const int offset = PairOffset(std::min(fx, fy), std::max(fx, fy));
       // Block (row ru, column cu) of the upper triangle gets A_ruᵀ A_cu.
       const bool swap = fx > fy;
       const int ru = swap ? y : x, cu = swap ? x : y;
@@ -602,11 +595,15 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
   const int n = kE > 0 ? kE : e_size_[e];
   double* __restrict E = e_matrices_.data() + e_matrix_offset_[e];
   double* __restrict g = e_vectors_.data() + e_vector_offset_[e];
-  double* couplings = couplings_.data();
   const int c0 = chunk_start_[e], c1 = chunk_start_[e + 1];
+  // The couplings live only while their block is eliminated (the
+  // back-substitution recomputes what it needs from the Jacobians), so the
+  // memory they take is one chunk's per thread, not one per observation.
+  double* couplings = s->couplings.data() - coupling_offset_[c0];
   std::fill(E, E + n * n, 0.0);
   std::fill(g, g + n, 0.0);
-  std::fill(couplings + coupling_offset_[c0], couplings + coupling_offset_[c1], 0.0);
+  std::fill(s->couplings.begin(),
+            s->couplings.begin() + (coupling_offset_[c1] - coupling_offset_[c0]), 0.0);
   const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
 
   // E = Σ A_eᵀ A_e, g = Σ A_eᵀ ẽ and, per coupled reduced block x,
@@ -700,7 +697,6 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
                                                f_offset_[chunk_[x]])
           .noalias() += vm.transpose() * gm;
     }
-    int pair = chunk_pair_start_[e];
     for (int x = c0; x < c1; ++x) {
       Eigen::Map<const Coupling> vm(w + coupling_offset_[x] - base);
       for (int y = x; y < c1; ++y) {
@@ -708,7 +704,7 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
         const int first = colptr_[f_offset_[by]];
         const int height = colptr_[f_offset_[by] + 1] - first;
         Eigen::Map<Eigen::Matrix<double, kF, kF>, 0, Eigen::OuterStride<>> block(
-            s->values + first + chunk_pair_offset_[pair++],
+            s->values + first + PairOffset(chunk_[x], by),
             Eigen::OuterStride<>(height));
         Eigen::Map<const Coupling> cm(couplings + coupling_offset_[y]);
         block.noalias() -= vm.transpose() * cm;
@@ -731,7 +727,6 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
       for (int r = 0; r < fx; ++r) rhs[r] += vk[r] * g[k];
     }
   }
-  int pair = chunk_pair_start_[e];
   for (int x = c0; x < c1; ++x) {
     const int fx = kF > 0 ? kF : f_size_[chunk_[x]];
     const double* __restrict V = w + coupling_offset_[x] - base;
@@ -742,7 +737,7 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
       // Every column of a block column has the same height.
       const int first = colptr_[f_offset_[by]];
       const int height = colptr_[f_offset_[by] + 1] - first;
-      double* __restrict block = s->values + first + chunk_pair_offset_[pair++];
+      double* __restrict block = s->values + first + PairOffset(chunk_[x], by);
       for (int c = 0; c < fy; ++c) {
         double* __restrict column = block + c * height;
         for (int k = 0; k < n; ++k) {
@@ -754,6 +749,107 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
     }
   }
   return true;
+}
+
+void NormalEquationsSolver::BackSubstitute(int e, double* tangent_delta,
+                                           ThreadScratch* s) const {
+  switch (kernel_) {
+    case Kernel::k2x3x6: return BackSubstitute<2, 3>(e, tangent_delta, s);
+    case Kernel::k2x3x9: return BackSubstitute<2, 3>(e, tangent_delta, s);
+    case Kernel::kGeneral: break;
+  }
+  BackSubstitute<0, 0>(e, tangent_delta, s);
+}
+
+template <int kP, int kE>
+void NormalEquationsSolver::BackSubstitute(int e, double* tangent_delta,
+                                           ThreadScratch* s) const {
+  // With Ã = α M J P and M = I − (β/‖r‖²) r rᵀ (symmetric),
+  // Ã_eᵀ Σ_x Ã_x δ_x = α² P_eᵀ J_eᵀ M² Σ_x J_x P_x δ_x, and
+  // M² = I − ((2β − β²)/‖r‖²) r rᵀ: computed from the raw Jacobians,
+  // without forming Ã again.
+  const int n = kE > 0 ? kE : e_size_[e];
+  const double* E = e_matrices_.data() + e_matrix_offset_[e];
+  double* rhs = s->inverse.data();
+  std::copy(e_vectors_.data() + e_vector_offset_[e],
+            e_vectors_.data() + e_vector_offset_[e] + n, rhs);
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  const ParameterBlock& pe = params[e_param_[e]];
+  double* z = s->step.data();
+  double* ambient = s->ambient.data();
+  for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
+    const int i = e_rows_[k];
+    const ResidualBlock& b = data_.residual_blocks()[i];
+    const int p = kP > 0 ? kP : b.num_residuals;
+    const BlockModel& m = (*models_)[i];
+    const double* r = data_.residuals(i);
+    std::fill(z, z + p, 0.0);
+    int slot_e = -1;
+    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+      const int j = b.parameter_blocks[x];
+      if (role_[j] == kEliminated) slot_e = static_cast<int>(x);
+      if (role_[j] != kReduced) continue;
+      const ParameterBlock& q = params[j];
+      const double* d = tangent_delta + q.tangent_offset;
+      if (q.manifold != nullptr) {
+        const double* P = data_.plus_jacobian(j);
+        for (int a = 0; a < q.size; ++a) {
+          double sum = 0.0;
+          for (int c = 0; c < q.tangent_size; ++c) sum += P[a * q.tangent_size + c] * d[c];
+          ambient[a] = sum;
+        }
+        d = ambient;
+      }
+      const double* J = b.jacobian_pointers[x];
+      for (int row = 0; row < p; ++row) {
+        double sum = 0.0;
+        for (int c = 0; c < q.size; ++c) sum += J[row * q.size + c] * d[c];
+        z[row] += sum;
+      }
+    }
+    const double r2 = data_.squared_norm(i);
+    double rz = 0.0;
+    for (int row = 0; row < p; ++row) rz += r[row] * z[row];
+    const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * rz : 0.0;
+    const double alpha2 = m.alpha * m.alpha;
+    for (int row = 0; row < p; ++row) z[row] = alpha2 * (z[row] - c * r[row]);
+    const double* J = b.jacobian_pointers[slot_e];
+    if (pe.manifold == nullptr) {
+      for (int col = 0; col < n; ++col) {
+        double sum = 0.0;
+        for (int row = 0; row < p; ++row) sum += J[row * n + col] * z[row];
+        rhs[col] += sum;
+      }
+    } else {
+      for (int a = 0; a < pe.size; ++a) {
+        double sum = 0.0;
+        for (int row = 0; row < p; ++row) sum += J[row * pe.size + a] * z[row];
+        ambient[a] = sum;
+      }
+      const double* P = data_.plus_jacobian(e_param_[e]);
+      for (int col = 0; col < n; ++col) {
+        double sum = 0.0;
+        for (int a = 0; a < pe.size; ++a) sum += P[a * n + col] * ambient[a];
+        rhs[col] += sum;
+      }
+    }
+  }
+  double* out = tangent_delta + pe.tangent_offset;
+  for (int r = 0; r < n; ++r) {
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) sum += E[r * n + c] * rhs[c];
+    out[r] = -sum;
+  }
+}
+
+int NormalEquationsSolver::PairOffset(int a, int b) const {
+  if (!pair_table_.empty()) {
+    return pair_table_[static_cast<size_t>(b) * (b + 1) / 2 + a];
+  }
+  const int* rows = block_rows_.data();
+  const int* it = std::lower_bound(rows + block_col_start_[b],
+                                   rows + block_col_start_[b + 1], a);
+  return block_row_offset_[it - rows];
 }
 
 bool NormalEquationsSolver::Eliminate(int e, double lambda, double floor,
@@ -901,31 +997,10 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     }
   }
 
-  // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_x C_x δ_x).
+  // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_rows A_eᵀ Σ_x A_x δ_x).
 #pragma omp parallel for num_threads(num_threads_) schedule(static)
   for (int e = 0; e < num_e; ++e) {
-    const int n = e_size_[e];
-    const double* E = e_matrices_.data() + e_matrix_offset_[e];
-    const double* g = e_vectors_.data() + e_vector_offset_[e];
-    double* rhs = scratch_[omp_get_thread_num()]->inverse.data();
-    std::copy(g, g + n, rhs);
-    for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
-      const int f = chunk_[x];
-      const int fx = f_size_[f];
-      const double* C = couplings_.data() + coupling_offset_[x];
-      const double* d = tangent_delta + data_.parameters()[f_param_[f]].tangent_offset;
-      for (int m = 0; m < n; ++m) {
-        double sum = 0.0;
-        for (int r = 0; r < fx; ++r) sum += C[m * fx + r] * d[r];
-        rhs[m] += sum;
-      }
-    }
-    double* out = tangent_delta + data_.parameters()[e_param_[e]].tangent_offset;
-    for (int r = 0; r < n; ++r) {
-      double sum = 0.0;
-      for (int c = 0; c < n; ++c) sum += E[r * n + c] * rhs[c];
-      out[r] = -sum;
-    }
+    BackSubstitute(e, tangent_delta, scratch_[omp_get_thread_num()].get());
   }
   return true;
 }

@@ -95,6 +95,12 @@ class NormalEquationsSolver {
   bool EliminateBlock(int e, double lambda, double floor,
                       ThreadScratch* scratch);
   bool Eliminate(int e, double lambda, double floor, ThreadScratch* scratch);
+  // δ_e from the reduced blocks' δ and the rows' raw Jacobians.
+  void BackSubstitute(int e, double* tangent_delta, ThreadScratch* scratch) const;
+  template <int kP, int kE>
+  void BackSubstitute(int e, double* tangent_delta, ThreadScratch* scratch) const;
+  // Where block (a, b), a ≤ b, starts in block column b.
+  int PairOffset(int a, int b) const;
 
   const ProblemData& data_;
   std::string error_;
@@ -106,29 +112,30 @@ class NormalEquationsSolver {
 
   // Eliminated blocks: sizes, the residual blocks of each (CSR), the
   // distinct reduced blocks they couple (the "chunk", CSR, sorted), and
-  // storage offsets of E⁻¹ (e×e), g (e) and the couplings C_ja = Σ A_jᵀ A_a
-  // (e × f_a).
+  // storage offsets of E⁻¹ (e×e) and g (e), and the offsets of the
+  // couplings C_ja = Σ A_jᵀ A_a (e × f_a) within their chunk.
   std::vector<int> e_param_;
   std::vector<int> e_size_;
   std::vector<int> e_rows_start_, e_rows_;
   std::vector<int> chunk_start_, chunk_;
   std::vector<int> e_matrix_offset_, e_vector_offset_, coupling_offset_;
-  std::vector<int> chunk_pair_start_, chunk_pair_offset_;
-  std::vector<double> e_matrices_, e_vectors_, couplings_;
+  std::vector<double> e_matrices_, e_vectors_;
   // Residual blocks that touch no eliminated block.
   std::vector<int> free_rows_;
   // Per residual block: for each of its parameter slots the chunk slot
-  // (reduced blocks of rows of an eliminated block) and the reduced-matrix
-  // offsets of its reduced-reduced pairs.
+  // (reduced blocks of rows of an eliminated block).
   std::vector<int> slot_start_, chunk_slot_;
-  std::vector<int> pair_start_, pair_offset_;
   std::vector<int> block_of_row_;  // residual block -> eliminated block or −1
 
   // Reduced blocks: scalar offsets and sizes; the upper-triangular block
   // pattern of the reduced matrix in CSC form.
   std::vector<int> f_param_, f_offset_, f_size_;
   int reduced_size_ = 0;
-  std::vector<std::vector<int>> column_rows_;  // sorted row blocks ≤ column
+  // Block column b holds row blocks block_rows_[block_col_start_[b] ..],
+  // sorted, all ≤ b, each starting block_row_offset_ rows into the column.
+  std::vector<int> block_col_start_, block_rows_, block_row_offset_;
+  // Dense (a, b ≥ a) → row offset, when it is small; else empty.
+  std::vector<int> pair_table_;
   std::vector<int> colptr_;
 
   // Sizes of the per-thread scratch.
