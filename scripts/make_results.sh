@@ -16,10 +16,9 @@
 #   bash scripts/make_results.sh --num_threads=2  # other run_benchmarks.py flags
 #
 # How long it takes (2 cores, runs one after another, 1 thread each): the
-# 48 runs take about 15-25 minutes: the 24 BAL runs 5-40 s each (about
-# 10-15 min), the synthetic scenes about 5 s (10x500), 50 s (20x2000) and
-# 3-4 min (30x4000) for all eight methods; plotting takes about 10 s. A
-# build from scratch adds a few minutes. The run is sequential on purpose,
+# 54 runs took 145 s at commit 2c1f73c (the BAL runs 2-5 s each, the
+# synthetic scenes up to 6 s); plotting takes about 10 s. A build from
+# scratch adds a few minutes. The run is sequential on purpose,
 # so that the timings are not disturbed; keep the machine otherwise idle.
 #
 # --quick (10 iterations, only the smallest synthetic scene, no BAL) takes
