@@ -447,9 +447,11 @@ struct Structure {
 
 // Solves with every structure, thread count, damping and two random model
 // sets (one solver object per structure and thread count, reused across the
-// solves) and compares δ and max |g| with the dense reference.
+// solves) and compares δ and max |g| with the dense reference. *worst_out
+// receives the largest relative error of δ; it is left at its value if a
+// check stops the comparison early.
 void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& structures,
-                      const std::string& what) {
+                      const std::string& what, double* worst_out) {
   const double kDamping[][2] = {{1e-3, 0.0}, {1.0, 0.0}, {1e-3, 1e-2}, {1.0, 1e-2}};
   double worst = 0.0;
   for (int threads : {1, 2}) {
@@ -501,10 +503,11 @@ void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& str
     }
   }
   std::printf("[ %s ] worst relative |delta - dense| = %.3g\n", what.c_str(), worst);
+  *worst_out = worst;
 }
 
 template <int N>
-void CompareBaLike(bool extras) {
+void CompareBaLike(bool extras, double* worst) {
   BaLike<N> ba(extras);
   std::vector<Structure> structures = {
       {"no elimination", false, nullptr, 0},
@@ -518,20 +521,28 @@ void CompareBaLike(bool extras) {
         {"ordering {cameras}, {points}", true, ba.Ordering(false), BaLike<N>::kCameras});
   }
   CompareWithDense(&ba.problem, structures,
-                   "BA-like N=" + std::to_string(N) + (extras ? " with extras" : ""));
+                   "BA-like N=" + std::to_string(N) + (extras ? " with extras" : ""), worst);
 }
 
 TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithSixDimCameras) {
-  CompareBaLike<6>(false);
+  double worst = 1.0;
+  CompareBaLike<6>(false, &worst);
+  EXPECT_LT(worst, 1e-9);
 }
 TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithNineDimCameras) {
-  CompareBaLike<9>(false);
+  double worst = 1.0;
+  CompareBaLike<9>(false, &worst);
+  EXPECT_LT(worst, 1e-9);
 }
 TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithExtraRowsSixDim) {
-  CompareBaLike<6>(true);
+  double worst = 1.0;
+  CompareBaLike<6>(true, &worst);
+  EXPECT_LT(worst, 1e-9);
 }
 TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithExtraRowsNineDim) {
-  CompareBaLike<9>(true);
+  double worst = 1.0;
+  CompareBaLike<9>(true, &worst);
+  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(NormalEquationsSolver, MatchesDenseSolveOnMixedStructureWithManifolds) {
@@ -556,7 +567,9 @@ TEST(NormalEquationsSolver, MatchesDenseSolveOnMixedStructureWithManifolds) {
        }()),
        Mixed::kPoints},
   };
-  CompareWithDense(&mx.problem, structures, "mixed");
+  double worst = 1.0;
+  CompareWithDense(&mx.problem, structures, "mixed", &worst);
+  EXPECT_LT(worst, 1e-9);
 }
 
 // The reference's Jacobian really is ProblemData's (J P) in its column
@@ -909,26 +922,39 @@ double RelativeDifference(double a, double b) {
 // the tolerances below mean something): relative_damping_floor 0 instead of
 // 1e-8 moves the iterates by 1e-8 (ASKER) to 1e-3 (IRLS); 1e-7 instead of
 // 1e-8 by 2e-4 to 3e-3; initial λ 1 % off by 2e-7 (GNC) to 2e-3 (ASKER).
-void CompareNativeAndCeres(Method method, const SceneSetup& setup, double cost_tolerance,
-                           double state_tolerance) {
+::testing::AssertionResult NativeAgreesWithCeres(Method method, const SceneSetup& setup,
+                                                 double cost_tolerance,
+                                                 double state_tolerance) {
   const SceneRun native = RunScene(method, StepLinearSolver::kNative, setup);
   const SceneRun ceres = RunScene(method, StepLinearSolver::kCeres, setup);
-  ASSERT_TRUE(native.summary.IsSolutionUsable()) << native.summary.message;
-  ASSERT_TRUE(ceres.summary.IsSolutionUsable()) << ceres.summary.message;
-  EXPECT_EQ(native.summary.step_linear_solver_used, StepLinearSolver::kNative);
-  EXPECT_EQ(ceres.summary.step_linear_solver_used, StepLinearSolver::kCeres);
-  EXPECT_EQ(native.summary.initial_cost, ceres.summary.initial_cost);
+  auto fail = [&]() {
+    return ::testing::AssertionFailure() << MethodToString(method) << ": ";
+  };
+  if (!native.summary.IsSolutionUsable()) return fail() << native.summary.message;
+  if (!ceres.summary.IsSolutionUsable()) return fail() << ceres.summary.message;
+  if (native.summary.step_linear_solver_used != StepLinearSolver::kNative ||
+      ceres.summary.step_linear_solver_used != StepLinearSolver::kCeres) {
+    return fail() << "not the step solvers asked for";
+  }
+  if (native.summary.initial_cost != ceres.summary.initial_cost) {
+    return fail() << "different initial costs";
+  }
   // The runs did something.
-  EXPECT_LT(native.summary.final_cost, 0.5 * native.summary.initial_cost);
-  ASSERT_EQ(native.costs.size(), static_cast<size_t>(setup.iterations + 1));
-  ASSERT_EQ(native.costs.size(), ceres.costs.size());
+  if (!(native.summary.final_cost < 0.5 * native.summary.initial_cost)) {
+    return fail() << "the cost fell only from " << native.summary.initial_cost << " to "
+                  << native.summary.final_cost;
+  }
+  if (native.costs.size() != static_cast<size_t>(setup.iterations + 1) ||
+      native.costs.size() != ceres.costs.size() ||
+      native.states.size() != ceres.states.size()) {
+    return fail() << "different numbers of iterations";
+  }
   double worst_cost = 0.0;
   for (size_t k = 0; k < native.costs.size(); ++k) {
     worst_cost = std::max(worst_cost, RelativeDifference(native.costs[k], ceres.costs[k]));
   }
   const double final_difference =
       RelativeDifference(native.summary.final_cost, ceres.summary.final_cost);
-  ASSERT_EQ(native.states.size(), ceres.states.size());
   double worst_state = 0.0;
   for (size_t k = 1; k < native.states.size() && k <= 5; ++k) {
     double diff = 0.0, moved = 0.0;
@@ -936,7 +962,7 @@ void CompareNativeAndCeres(Method method, const SceneSetup& setup, double cost_t
       diff += std::pow(native.states[k][c] - ceres.states[k][c], 2);
       moved += std::pow(ceres.states[k][c] - ceres.states[0][c], 2);
     }
-    ASSERT_GT(moved, 0.0) << "iteration " << k << " did not move";
+    if (!(moved > 0.0)) return fail() << "iteration " << k << " did not move";
     worst_state = std::max(worst_state, std::sqrt(diff / moved));
   }
   std::printf("[ %s, %s%s ] native vs ceres: cost (all %d iterations) %.3g, final cost %.3g "
@@ -944,9 +970,14 @@ void CompareNativeAndCeres(Method method, const SceneSetup& setup, double cost_t
               MethodToString(method), ceres::LinearSolverTypeToString(setup.linear_solver),
               setup.fix_gauge ? ", gauge fixed" : "", setup.iterations, worst_cost,
               final_difference, native.summary.final_cost, worst_state);
-  EXPECT_LT(worst_cost, cost_tolerance);
-  EXPECT_LT(final_difference, cost_tolerance);
-  if (state_tolerance >= 0.0) EXPECT_LT(worst_state, state_tolerance);
+  if (!(worst_cost < cost_tolerance) || !(final_difference < cost_tolerance)) {
+    return fail() << "costs differ by " << worst_cost << " (final " << final_difference
+                  << "), tolerance " << cost_tolerance;
+  }
+  if (state_tolerance >= 0.0 && !(worst_state < state_tolerance)) {
+    return fail() << "iterates differ by " << worst_state << ", tolerance " << state_tolerance;
+  }
+  return ::testing::AssertionSuccess();
 }
 
 // Gauge fixed, 6-d cameras: measured ≤ 3e-12 (costs) and ≤ 1.3e-9
@@ -969,28 +1000,28 @@ SceneSetup GaugeFree() {
 }
 
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsForAsker) {
-  CompareNativeAndCeres(Method::kAsker, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
-  CompareNativeAndCeres(Method::kAsker, GaugeFree(), kFreeCostTolerance, -1.0);
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance));
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, GaugeFree(), kFreeCostTolerance, -1.0));
 }
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsForIrls) {
-  CompareNativeAndCeres(Method::kIrls, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
-  CompareNativeAndCeres(Method::kIrls, GaugeFree(), kFreeCostTolerance, -1.0);
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kIrls, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance));
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kIrls, GaugeFree(), kFreeCostTolerance, -1.0));
 }
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsForGnc) {
-  CompareNativeAndCeres(Method::kGnc, SceneSetup{}, kFixedCostTolerance, kFixedStateToleranceGnc);
-  CompareNativeAndCeres(Method::kGnc, GaugeFree(), kFreeCostTolerance, -1.0);
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kGnc, SceneSetup{}, kFixedCostTolerance, kFixedStateToleranceGnc));
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kGnc, GaugeFree(), kFreeCostTolerance, -1.0));
 }
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsForLmMoo) {
-  CompareNativeAndCeres(Method::kLmMoo, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance);
-  CompareNativeAndCeres(Method::kLmMoo, GaugeFree(), kFreeCostTolerance, -1.0);
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kLmMoo, SceneSetup{}, kFixedCostTolerance, kFixedStateTolerance));
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kLmMoo, GaugeFree(), kFreeCostTolerance, -1.0));
 }
 TEST(NativeStepLinearSolver, AgreesWithCeresStepsWithNineDimCamerasAndTwoThreads) {
   SceneSetup setup;
   setup.camera_model = bal::CameraModel::kBal;
   setup.points_first_ordering = false;  // automatic elimination
   setup.num_threads = 2;
-  CompareNativeAndCeres(Method::kAsker, setup, kFixedCostTolerance, kFixedStateTolerance9);
-  CompareNativeAndCeres(Method::kIrls, setup, kFixedCostTolerance, kFixedStateTolerance9);
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, setup, kFixedCostTolerance, kFixedStateTolerance9));
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kIrls, setup, kFixedCostTolerance, kFixedStateTolerance9));
   // The native steps do not depend on thread timing (Ceres' do: its
   // side of the comparison above varies by ~1e-9 from run to run).
   for (Method method : {Method::kAsker, Method::kIrls}) {
@@ -1015,8 +1046,8 @@ TEST(NativeStepLinearSolver, RunsForTheSchurAndNormalCholeskySolvers) {
     s.iterations = 8;
     // The normal-Cholesky solvers eliminate nothing: no ordering needed.
     s.points_first_ordering = type == ceres::DENSE_SCHUR;
-    CompareNativeAndCeres(Method::kIrls, s, kFixedCostTolerance, kFixedStateTolerance);
-    CompareNativeAndCeres(Method::kAsker, s, kFixedCostTolerance, kFixedStateTolerance);
+    EXPECT_TRUE(NativeAgreesWithCeres(Method::kIrls, s, kFixedCostTolerance, kFixedStateTolerance));
+    EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, kFixedCostTolerance, kFixedStateTolerance));
   }
 }
 
