@@ -86,6 +86,43 @@ TEST(Restoration, ChoosesTheAcceptableGammaWithTheSmallestAngle) {
   EXPECT_NEAR(r.h, h, 1e-14);
 }
 
+// The same J_kᵀ r_k behind the solver's interface instead of the CSR rows.
+class HandGradients final : public WeightedRobustGradients {
+ public:
+  void SetWeight(int k, double weight) override { weights_[k] = weight; }
+  void AddTo(double* gradient) const override {
+    gradient[0] += weights_[0] * 1.0;
+    gradient[1] += weights_[0] * -2.0 + weights_[1] * 3.0;
+  }
+
+ private:
+  double weights_[2] = {0.0, 0.0};
+};
+
+TEST(Restoration, GradientsBehindTheInterfaceGiveTheSameStep) {
+  HandCase sparse;
+  HandCase direct;
+  HandGradients gradients;
+  direct.input.gradients = &gradients;
+  direct.input.gradient_rows.clear();
+  direct.input.gradient_cols.clear();
+  direct.input.gradient_values.clear();
+  double f0, h0;
+  ScaledObjective(sparse.input, sparse.input.scales, &f0, &h0);
+  for (const double bound : {0.8, 0.95, 1.2}) {
+    Filter filter(0.0);
+    filter.AddTemporary(-1e9, bound * h0);
+    std::vector<double> s1, s2, g1, g2;
+    const RestorationResult a = ComputeRestorationStep(sparse.input, filter, 21, 0.5, &s1, &g1);
+    const RestorationResult b = ComputeRestorationStep(direct.input, filter, 21, 0.5, &s2, &g2);
+    EXPECT_EQ(a.found_acceptable, b.found_acceptable) << bound;
+    EXPECT_EQ(a.gamma, b.gamma) << bound;
+    EXPECT_NEAR(a.angle, b.angle, 1e-15) << bound;
+    EXPECT_EQ(a.f, b.f) << bound;
+    EXPECT_EQ(s1, s2) << bound;
+  }
+}
+
 TEST(Restoration, HalvesTheScalesWhenNoGridPointIsAcceptable) {
   HandCase c;
   Filter filter(0.0);

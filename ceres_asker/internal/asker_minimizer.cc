@@ -13,6 +13,23 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
+// The restoration's weighted Σ w_k J_kᵀ r_k, straight from the ProblemData's
+// linearisation (weights per residual block, zero for the plain ones).
+class ProblemDataRobustGradients final : public WeightedRobustGradients {
+ public:
+  explicit ProblemDataRobustGradients(const ProblemData* data) : data_(data) {}
+  void SetWeight(int k, double weight) override {
+    weights[data_->robust_blocks()[k]] = weight;
+  }
+  void AddTo(double* gradient) const override {
+    data_->AccumulateGradient(weights, gradient);
+  }
+  std::vector<double> weights;
+
+ private:
+  const ProblemData* data_;
+};
+
 class AskerMinimizer final : public Minimizer, public BlockModeler {
  public:
   AskerMinimizer(const Options& options, ceres::Problem* problem,
@@ -139,22 +156,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   void PrepareRestoration() {
     RestorationInput& in = restoration_;
     const int n = data_.num_robust();
-    if (in.gradient_rows.empty()) {  // the sparsity is fixed: build it once
-      in.gradient_rows.assign(n + 1, 0);
-      for (int k = 0; k < n; ++k) {
-        const ResidualBlock& b =
-            data_.residual_blocks()[data_.robust_blocks()[k]];
-        in.gradient_rows[k] = static_cast<int>(in.gradient_cols.size());
-        for (int j : b.parameter_blocks) {
-          const ParameterBlock& p = data_.parameters()[j];
-          if (p.constant) continue;
-          for (int t = 0; t < p.tangent_size; ++t) {
-            in.gradient_cols.push_back(p.tangent_offset + t);
-          }
-        }
-      }
-      in.gradient_rows[n] = static_cast<int>(in.gradient_cols.size());
-      in.gradient_values.assign(in.gradient_cols.size(), 0.0);
+    if (in.gradients == nullptr) {  // sized once
+      in.gradients = &robust_gradients_;
+      robust_gradients_.weights.assign(data_.residual_blocks().size(), 0.0);
       in.plain_gradient.assign(data_.tangent_size(), 0.0);
       plain_weights_.assign(data_.residual_blocks().size(), 0.0);
       for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
@@ -167,7 +171,6 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       const int i = data_.robust_blocks()[k];
       in.squared_norms[k] = data_.squared_norm(i);
       in.scales[k] = scales_[k];
-      data_.BlockGradient(i, in.gradient_values.data() + in.gradient_rows[k]);
     }
     std::fill(in.plain_gradient.begin(), in.plain_gradient.end(), 0.0);
     data_.AccumulateGradient(plain_weights_, in.plain_gradient.data());
@@ -300,6 +303,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   std::vector<double> scales_;
   std::vector<double> trial_scales_;
   RestorationInput restoration_;
+  ProblemDataRobustGradients robust_gradients_{&data_};
   std::vector<double> plain_weights_;
   std::vector<double> gradient_;
 };

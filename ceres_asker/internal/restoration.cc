@@ -65,15 +65,20 @@ RestorationResult ComputeRestorationStep(const RestorationInput& input,
       h += si * si;
       // ∂f_i/∂θ = ρ'/σ² · J_iᵀr_i;  ∂f_i/∂s_i = −2 s_i ρ' ‖r_i‖² / σ³.
       const double wt = w / (sigma * sigma);
-      for (int k = input.gradient_rows[i]; k < input.gradient_rows[i + 1];
-           ++k) {
-        (*gradient)[input.gradient_cols[k]] += wt * input.gradient_values[k];
+      if (input.gradients != nullptr) {
+        input.gradients->SetWeight(i, wt);
+      } else {
+        for (int k = input.gradient_rows[i]; k < input.gradient_rows[i + 1];
+             ++k) {
+          (*gradient)[input.gradient_cols[k]] += wt * input.gradient_values[k];
+        }
       }
       const double dfds = -2.0 * si * wt * r2 / sigma;
       grad_s_norm2 += dfds * dfds;
       grad_s_dot_h += dfds * 2.0 * si;
     }
     if (!filter.IsAcceptable(f, h)) continue;
+    if (input.gradients != nullptr) input.gradients->AddTo(gradient->data());
     double grad_theta_norm2 = 0.0;
     for (double v : *gradient) grad_theta_norm2 += v * v;
     const double grad_norm = std::sqrt(grad_theta_norm2 + grad_s_norm2);

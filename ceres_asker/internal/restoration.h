@@ -8,7 +8,7 @@
 //
 // θ is never touched, so the residuals and Jacobians of the iteration's
 // linearisation are reused: only the s-dependent weights change, and each
-// grid point costs one pass over the gradient's nonzeros.
+// acceptable grid point costs one pass over the robust blocks' gradients.
 #ifndef CERES_ASKER_INTERNAL_RESTORATION_H_
 #define CERES_ASKER_INTERNAL_RESTORATION_H_
 
@@ -20,15 +20,28 @@
 namespace ceres_asker {
 namespace internal {
 
+// The robust blocks' gradients J_iᵀ r_i at θ, weighted, without a copy of
+// them: the solver's implementation reads the ProblemData's Jacobians.
+class WeightedRobustGradients {
+ public:
+  virtual ~WeightedRobustGradients() = default;
+  // The weight of robust block k in the next AddTo().
+  virtual void SetWeight(int k, double weight) = 0;
+  // gradient += Σ_k weight_k J_kᵀ r_k (tangent coordinates).
+  virtual void AddTo(double* gradient) const = 0;
+};
+
 // What the restoration needs about the problem at θ.
 struct RestorationInput {
   // Per robust block: its loss, ‖r_i‖², and s_i.
   std::vector<const ceres::LossFunction*> losses;
   std::vector<double> squared_norms;
   std::vector<double> scales;
-  // Per robust block, J_iᵀ r_i in tangent coordinates as a sparse row
-  // (CSR: row i is gradient_values[gradient_rows[i] .. gradient_rows[i+1])
-  // at columns gradient_cols[...]).
+  // Per robust block, J_iᵀ r_i in tangent coordinates: either through
+  // `gradients` (not owned; what the solver uses) or, if that is null, as a
+  // sparse row (CSR: row i is gradient_values[gradient_rows[i] ..
+  // gradient_rows[i+1]) at columns gradient_cols[...]).
+  WeightedRobustGradients* gradients = nullptr;
   std::vector<int> gradient_rows;
   std::vector<int> gradient_cols;
   std::vector<double> gradient_values;
