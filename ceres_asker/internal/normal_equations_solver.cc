@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <numeric>
 #include <sstream>
 #include <unordered_map>
 
@@ -219,7 +217,7 @@ void NormalEquationsSolver::BuildStructure(
   const int num_f = static_cast<int>(f_param_.size());
 
   // Rows of each eliminated block, and the free rows.
-  block_of_row_.assign(num_blocks, -1);
+  std::vector<int> block_of_row(num_blocks, -1);
   std::vector<int> e_count(num_e + 1, 0);
   slot_start_.assign(num_blocks + 1, 0);
   for (int i = 0; i < num_blocks; ++i) {
@@ -227,7 +225,7 @@ void NormalEquationsSolver::BuildStructure(
     slot_start_[i + 1] = slot_start_[i] + static_cast<int>(b.parameter_blocks.size());
     int columns = 0;
     for (int j : b.parameter_blocks) {
-      if (role_[j] == kEliminated) block_of_row_[i] = index_[j];
+      if (role_[j] == kEliminated) block_of_row[i] = index_[j];
       if (role_[j] != kConstant) {
         columns += params[j].tangent_size;
         max_ambient_ = std::max(max_ambient_, params[j].size);
@@ -235,8 +233,8 @@ void NormalEquationsSolver::BuildStructure(
     }
     max_residuals_ = std::max(max_residuals_, b.num_residuals);
     max_columns_ = std::max(max_columns_, columns);
-    if (block_of_row_[i] >= 0) {
-      ++e_count[block_of_row_[i] + 1];
+    if (block_of_row[i] >= 0) {
+      ++e_count[block_of_row[i] + 1];
     } else if (columns > 0) {
       free_rows_.push_back(i);
     }
@@ -247,7 +245,7 @@ void NormalEquationsSolver::BuildStructure(
   {
     std::vector<int> fill(e_rows_start_.begin(), e_rows_start_.end() - 1);
     for (int i = 0; i < num_blocks; ++i) {
-      if (block_of_row_[i] >= 0) e_rows_[fill[block_of_row_[i]]++] = i;
+      if (block_of_row[i] >= 0) e_rows_[fill[block_of_row[i]]++] = i;
     }
   }
 

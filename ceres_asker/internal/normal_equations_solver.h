@@ -125,7 +125,6 @@ class NormalEquationsSolver {
   // Per residual block: for each of its parameter slots the chunk slot
   // (reduced blocks of rows of an eliminated block).
   std::vector<int> slot_start_, chunk_slot_;
-  std::vector<int> block_of_row_;  // residual block -> eliminated block or −1
 
   // Reduced blocks: scalar offsets and sizes; the upper-triangular block
   // pattern of the reduced matrix in CSC form.
