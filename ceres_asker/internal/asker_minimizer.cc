@@ -256,7 +256,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         lambda = std::max(lambda / options_.lambda_decrease, options_.min_lambda);
         lambda_h *= options_.lambda_h_decrease;
         step_solver_.Accept();
-        // Fused: Ceres linearises here next, with the trial's Jacobians.
+        // Fused: the next step is computed from the trial's Jacobians.
         if (step_solver_.fused()) data_.AdoptTrialResiduals();
         current_cost_ = data_.Cost(data_.squared_norms());
         data_.SaveState(&state_);

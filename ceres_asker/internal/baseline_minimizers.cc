@@ -165,7 +165,7 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
         record.step_kind = StepKind::kIrls;
         record.step_is_accepted = true;
         step_solver_.Accept();
-        // Fused: Ceres linearises here next, with the trial's Jacobians.
+        // Fused: the next step is computed from the trial's Jacobians.
         if (step_solver_.fused()) data_.AdoptTrialResiduals();
         data_.SaveState(&state_);
         current = trial;

@@ -15,11 +15,29 @@ struct BlockModel {
   double scale_coefficient = 0.0;
 };
 
+// The model Jacobian of one parameter block, α (J − (β/‖r‖²) r rᵀJ) with
+// J p × n row-major, into out (row stride out_stride). beta_over_r2 is
+// β/‖r‖², or 0 when ‖r‖ = 0. Both step solvers call this, so that they
+// compute the same bits.
+inline void ModelJacobianBlock(const BlockModel& m, double beta_over_r2,
+                               const double* r, int p, const double* J, int n,
+                               double* out, int out_stride) {
+  for (int c = 0; c < n; ++c) {
+    double rj = 0.0;
+    for (int row = 0; row < p; ++row) rj += r[row] * J[row * n + c];
+    const double g = beta_over_r2 * rj;
+    for (int row = 0; row < p; ++row) {
+      out[row * out_stride + c] = m.alpha * (J[row * n + c] - g * r[row]);
+    }
+  }
+}
+
 // Computes one block's model from its squared residual norm at the
 // linearisation point. A method whose per-block coefficients depend only on
 // the block itself provides one, and the step solver then computes the
-// models inside its own (parallel) pass over the blocks instead of in a
-// separate one: see StepSolver::SetModeler.
+// models where it linearises (in Ceres' parallel Jacobian evaluation, or in
+// the native solver's parallel pass) instead of the method doing it in a
+// pass of its own: see StepSolver::SetModeler.
 class BlockModeler {
  public:
   virtual ~BlockModeler() = default;

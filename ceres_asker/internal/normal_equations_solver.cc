@@ -472,25 +472,10 @@ int NormalEquationsSolver::ModelJacobian(int block, const BlockModel& m,
     const ParameterBlock& q = params[b.parameter_blocks[k]];
     const double* __restrict J = b.jacobian_pointers[k];
     const int n = q.size;
-    // The same arithmetic as the shadow problem's model Jacobian: column c
-    // of α (J − (β/‖r‖²) r rᵀJ).
-    double* __restrict out;
-    int stride;
-    if (q.manifold == nullptr) {
-      out = a + s->slot_column[k];
-      stride = columns;
-    } else {
-      out = s->ambient.data();
-      stride = n;
-    }
-    for (int c = 0; c < n; ++c) {
-      double rj = 0.0;
-      for (int row = 0; row < p; ++row) rj += r[row] * J[row * n + c];
-      const double g = beta_over_r2 * rj;
-      for (int row = 0; row < p; ++row) {
-        out[row * stride + c] = m.alpha * (J[row * n + c] - g * r[row]);
-      }
-    }
+    // Straight into A, or (manifold blocks) into the ambient scratch first.
+    double* out = q.manifold == nullptr ? a + s->slot_column[k] : s->ambient.data();
+    ModelJacobianBlock(m, beta_over_r2, r, p, J, n, out,
+                       q.manifold == nullptr ? columns : n);
     if (q.manifold != nullptr) {
       const double* P = data_.plus_jacobian(b.parameter_blocks[k]);
       const int t = q.tangent_size;

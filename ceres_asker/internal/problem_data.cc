@@ -227,6 +227,21 @@ bool ProblemData::TangentDelta(const std::vector<double>& state,
   return true;
 }
 
+bool ProblemData::SetStatePlus(const std::vector<double>& state,
+                               const double* delta) const {
+  for (const ParameterBlock& p : parameters_) {
+    if (p.constant) continue;
+    const double* x0 = state.data() + p.state_offset;
+    const double* d = delta + p.tangent_offset;
+    if (p.manifold == nullptr) {
+      for (int k = 0; k < p.size; ++k) p.values[k] = x0[k] + d[k];
+    } else if (!p.manifold->Plus(x0, d, p.values)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 int ProblemData::BlockGradient(int block, double* out) const {
   const ResidualBlock& b = blocks_[block];
   const double* r = residuals_.data() + b.residual_offset;

@@ -130,6 +130,10 @@ class ProblemData {
   void RestoreState(const std::vector<double>& state) const;
   // Tangent displacement Minus(current, state) of every non-constant block.
   bool TangentDelta(const std::vector<double>& state, double* delta) const;
+  // Its inverse: the parameter arrays ← Plus(state, delta) (x + δ for
+  // Euclidean blocks, as Ceres forms it). False if a Manifold::Plus fails.
+  bool SetStatePlus(const std::vector<double>& state,
+                    const double* delta) const;
 
   // The problem's own cost ½ Σ ρ_i(‖r_i‖²) for the given residual norms.
   double Cost(const std::vector<double>& squared_norms) const;

@@ -114,18 +114,7 @@ class LinearModelCost final : public ceres::CostFunction {
         std::fill(out, out + p * n, 0.0);
         continue;
       }
-      if (beta_over_r2 == 0.0) {
-        for (int e = 0; e < p * n; ++e) out[e] = m.alpha * J[e];
-        continue;
-      }
-      for (int c = 0; c < n; ++c) {
-        double rj = 0.0;
-        for (int k = 0; k < p; ++k) rj += r[k] * J[k * n + c];
-        const double g = beta_over_r2 * rj;
-        for (int k = 0; k < p; ++k) {
-          out[k * n + c] = m.alpha * (J[k * n + c] - g * r[k]);
-        }
-      }
+      ModelJacobianBlock(m, beta_over_r2, r, p, J, n, out, n);
     }
     if (with_scale_) {
       double* out = jacobians[num_user_blocks_];
@@ -586,18 +575,9 @@ StepStatus StepSolver::ComputeNative(double lambda, std::string* message) {
     refused_gradient_max_norm_ = gradient_max_norm;
     return StepStatus::kLinearSolverFailure;
   }
-  // The trial x ⊞ δ, as Ceres would form it.
-  const std::vector<double>& x = *state_;
-  for (const ParameterBlock& p : data_->parameters()) {
-    if (p.constant) continue;
-    const double* x0 = x.data() + p.state_offset;
-    const double* d = tangent_delta_.data() + p.tangent_offset;
-    if (p.manifold == nullptr) {
-      for (int k = 0; k < p.size; ++k) p.values[k] = x0[k] + d[k];
-    } else if (!p.manifold->Plus(x0, d, p.values)) {
-      if (message != nullptr) *message = "Manifold::Plus failed on the step";
-      return StepStatus::kInvalidStep;
-    }
+  if (!data_->SetStatePlus(*state_, tangent_delta_.data())) {
+    if (message != nullptr) *message = "Manifold::Plus failed on the step";
+    return StepStatus::kInvalidStep;
   }
   native_trial_pending_ = true;
   return StepStatus::kSuccess;

@@ -104,11 +104,12 @@ class StepSolver : public ceres::EvaluationCallback {
   std::vector<double>& scale_prior_sqrt_curvature() { return prior_sqrt_q_; }
   std::vector<double>& scale_prior_offset() { return prior_g_; }
   bool explicit_scales() const { return explicit_scales_; }
-  // With a modeler (persistent Solve only; not owned), Ceres' linearisation
+  // With a modeler (native solver or persistent Solve; not owned), the
+  // linearisation (the native solver's pass, or Ceres' Jacobian evaluation)
   // computes each block's model into models() from the ProblemData's
   // linearisation buffers, which the method fills before Accept() by
   // evaluating the kept trial with its Jacobians and
-  // ProblemData::AdoptTrialResiduals(). A Solve that starts where they are
+  // ProblemData::AdoptTrialResiduals(). A step that starts where they are
   // not valid (after a refused speculative trial) re-linearises first.
   void SetModeler(const BlockModeler* modeler) {
     modeler_ = persistent_ || native_ != nullptr ? modeler : nullptr;
