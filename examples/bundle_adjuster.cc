@@ -4,10 +4,13 @@
 //
 //   bundle_adjuster --input=problem-21-11315-pre.txt.bz2 --method=asker
 //   bundle_adjuster --synthetic --methods=asker,irls,ceres
+//   bundle_adjuster --synthetic_scene=city --city_observations=1000000 \
+//       --write_bal=/tmp/city-1m.txt.bz2        # write the scene, run nothing
 //
 // Prints each run's FullReport() and one summary line: initial and final Ψ,
 // the inlier fractions at 0.577·τ (the paper's Table 1) and at τ,
 // iterations and seconds.
+#include <chrono>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -16,12 +19,29 @@
 #include "examples/comma_list.h"
 #include "ceres/types.h"
 #include "examples/ba_runner.h"
+#include "examples/bal/bal_statistics.h"
+#include "examples/bal/city_scene.h"
 #include "examples/bal/synthetic_scene.h"
 #include "gflags/gflags.h"
 #include "glog/logging.h"
 
 DEFINE_string(input, "", "BAL file, plain text or .bz2.");
 DEFINE_bool(synthetic, false, "Generate a scene instead of reading --input.");
+DEFINE_string(synthetic_scene, "ring",
+              "Which scene --synthetic generates: ring (cameras on a ring around a "
+              "point cloud; --synthetic_cameras, --synthetic_points) or city (a "
+              "street grid, BAL Venice-like; --city_*). --synthetic_scene=city "
+              "implies --synthetic.");
+DEFINE_int32(city_observations, 100000, "City scene: number of observations (its size).");
+DEFINE_double(city_track_length, 5.0, "City scene: mean observations per point.");
+DEFINE_double(city_observations_per_camera, 2800.0,
+              "City scene: observations per camera (sets the number of cameras).");
+DEFINE_string(write_bal, "",
+              "Write the problem (generated or read, before any method runs) to this "
+              "BAL file, bzip2-compressed if it ends in .bz2. Without --method or "
+              "--methods nothing is run after writing.");
+DEFINE_bool(print_statistics, false,
+            "Print the problem's track lengths and observations per camera.");
 DEFINE_int32(synthetic_cameras, 20, "Synthetic scene: cameras.");
 DEFINE_int32(synthetic_points, 2000, "Synthetic scene: points.");
 DEFINE_double(synthetic_outliers, 0.3, "Synthetic scene: outlier fraction.");
@@ -123,9 +143,36 @@ int main(int argc, char** argv) {
     if (!ceres_asker::bal::ValidateRunOptions(run, &error)) return Fail(error);
   }
 
+  const bool city = FLAGS_synthetic_scene == "city";
+  if (!city && FLAGS_synthetic_scene != "ring") {
+    return Fail("unknown --synthetic_scene '" + FLAGS_synthetic_scene + "' (ring or city)");
+  }
+  // --write_bal alone only writes: a method runs if one is asked for.
+  const bool run_methods =
+      FLAGS_write_bal.empty() ||
+      !gflags::GetCommandLineFlagInfoOrDie("method").is_default ||
+      !gflags::GetCommandLineFlagInfoOrDie("methods").is_default;
+
   BalProblem initial;
   std::string name;
-  if (FLAGS_synthetic) {
+  if (city) {
+    ceres_asker::bal::CitySceneOptions scene;
+    scene.num_observations = FLAGS_city_observations;
+    scene.mean_track_length = FLAGS_city_track_length;
+    scene.observations_per_camera = FLAGS_city_observations_per_camera;
+    scene.outlier_fraction = FLAGS_synthetic_outliers;
+    scene.pixel_noise = FLAGS_synthetic_noise;
+    scene.seed = static_cast<unsigned>(FLAGS_seed);
+    std::string error;
+    const auto start = std::chrono::steady_clock::now();
+    if (!ceres_asker::bal::MakeCityScene(scene, &initial, nullptr, nullptr, &error)) {
+      return Fail(error);
+    }
+    std::printf("city scene generated in %.2f s\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                    .count());
+    name = "city";
+  } else if (FLAGS_synthetic) {
     ceres_asker::bal::SyntheticSceneOptions scene;
     scene.num_cameras = FLAGS_synthetic_cameras;
     scene.num_points = FLAGS_synthetic_points;
@@ -139,16 +186,28 @@ int main(int argc, char** argv) {
     if (!BalProblem::Load(FLAGS_input, &initial, &error)) return Fail(error);
     name = FLAGS_input;
   } else {
-    return Fail("give --input=FILE or --synthetic");
+    return Fail("give --input=FILE, --synthetic or --synthetic_scene=city");
   }
   std::printf("%s: %d cameras, %d points, %d observations; camera model %s, "
               "loss %s, tau %g px, %d threads\n",
               name.c_str(), initial.num_cameras(), initial.num_points(),
               initial.num_observations(), FLAGS_camera_model.c_str(),
               FLAGS_loss.c_str(), FLAGS_tau, FLAGS_num_threads);
+  if (FLAGS_print_statistics) {
+    std::printf("%s\n", ceres_asker::bal::ComputeBalStatistics(initial).ToString().c_str());
+  }
   if (!FLAGS_initial_ply.empty()) {
     std::string error;
     if (!initial.WritePly(FLAGS_initial_ply, &error)) return Fail(error);
+  }
+  if (!FLAGS_write_bal.empty()) {
+    std::string error;
+    const auto start = std::chrono::steady_clock::now();
+    if (!initial.WriteBal(FLAGS_write_bal, &error)) return Fail(error);
+    std::printf("wrote %s in %.2f s\n", FLAGS_write_bal.c_str(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                    .count());
+    if (!run_methods) return 0;
   }
 
   std::vector<std::string> lines;

@@ -569,6 +569,13 @@ int BalProblem::AddObservation(int camera_index, int point_index, double x, doub
   return num_observations() - 1;
 }
 
+void BalProblem::ReserveObservations(int num_observations) {
+  const size_t n = static_cast<size_t>(std::max(0, num_observations));
+  camera_index_.reserve(n);
+  point_index_.reserve(n);
+  observations_.reserve(2 * n);
+}
+
 void BalProblem::CameraCenter(int i, double center[3]) const {
   const double* c = camera(i);
   const double inverse_rotation[3] = {-c[0], -c[1], -c[2]};
@@ -648,21 +655,130 @@ bool FinishWrite(const std::string& path, std::FILE* file, std::string* error) {
 
 }  // namespace
 
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Where WriteBal's text goes: a plain file, or a bzip2 stream on it. Text is
+// collected in a 64 KiB buffer and handed to fwrite / BZ2_bzWrite when full,
+// so memory stays constant whatever the size of the problem.
+class TextSink {
+ public:
+  TextSink(std::FILE* file, bool compress) : file_(file), compress_(compress) {
+    buffer_.reserve(kBufferSize);
+  }
+  ~TextSink() {
+    if (bz_ != nullptr) {  // Only on an error path: Finish() closes it.
+      int ignored = BZ_OK;
+      BZ2_bzWriteClose(&ignored, bz_, /*abandon=*/1, nullptr, nullptr);
+    }
+  }
+
+  bool Open(std::string* error) {
+    if (!compress_) return true;
+    int bzerror = BZ_OK;
+    bz_ = BZ2_bzWriteOpen(&bzerror, file_, /*blockSize100k=*/9, /*verbosity=*/0,
+                          /*workFactor=*/0);
+    if (bzerror != BZ_OK) {
+      bz_ = nullptr;
+      *error = std::string("cannot start bzip2 compression: ") + BzErrorName(bzerror);
+      return false;
+    }
+    return true;
+  }
+
+  // printf-style append of one short record (at most kMaxRecord characters).
+  template <typename... Args>
+  void Printf(const char* format, Args... args) {
+    if (failed_) return;
+    char record[kMaxRecord];
+    const int n = std::snprintf(record, sizeof(record), format, args...);
+    CHECK(n >= 0 && n < kMaxRecord) << "BAL record too long";
+    if (buffer_.size() + n > kBufferSize) Flush();
+    buffer_.insert(buffer_.end(), record, record + n);
+  }
+
+  // Writes what is buffered and closes the bzip2 stream (not the file).
+  bool Finish(std::string* error) {
+    Flush();
+    if (bz_ != nullptr && !failed_) {
+      int bzerror = BZ_OK;
+      BZ2_bzWriteClose(&bzerror, bz_, /*abandon=*/0, nullptr, nullptr);
+      bz_ = nullptr;
+      if (bzerror != BZ_OK) Fail(bzerror);
+    }
+    if (failed_) *error = failure_;
+    return !failed_;
+  }
+
+ private:
+  static constexpr size_t kBufferSize = 1 << 16;
+  static constexpr int kMaxRecord = 256;
+
+  void Flush() {
+    if (failed_ || buffer_.empty()) return;
+    if (compress_) {
+      int bzerror = BZ_OK;
+      BZ2_bzWrite(&bzerror, bz_, buffer_.data(), static_cast<int>(buffer_.size()));
+      if (bzerror != BZ_OK) Fail(bzerror);
+    } else if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+      failed_ = true;
+      failure_ = std::string("write error: ") + std::strerror(errno);
+    }
+    buffer_.clear();
+  }
+
+  void Fail(int bzerror) {
+    failed_ = true;
+    failure_ = std::string("bzip2 compression failed: ") +
+               (bzerror == BZ_IO_ERROR ? std::string("write error: ") + std::strerror(errno)
+                                       : std::string(BzErrorName(bzerror)));
+  }
+
+  std::FILE* file_;
+  bool compress_;
+  BZFILE* bz_ = nullptr;
+  std::vector<char> buffer_;
+  bool failed_ = false;
+  std::string failure_;
+};
+
+}  // namespace
+
 bool BalProblem::WriteBal(const std::string& path, std::string* error) const {
-  std::FILE* file = std::fopen(path.c_str(), "w");
+  const bool compress = EndsWith(path, ".bz2");
+  std::FILE* file = std::fopen(path.c_str(), compress ? "wb" : "w");
   if (file == nullptr) {
     if (error != nullptr) {
       *error = path + ": cannot open file for writing: " + std::strerror(errno);
     }
     return false;
   }
-  std::fprintf(file, "%d %d %d\n", num_cameras(), num_points(), num_observations());
-  for (int k = 0; k < num_observations(); ++k) {
-    std::fprintf(file, "%d %d %.17g %.17g\n", camera_index_[k], point_index_[k],
-                 observations_[2 * k], observations_[2 * k + 1]);
+  std::string sink_error;
+  bool ok = true;
+  {
+    TextSink sink(file, compress);
+    ok = sink.Open(&sink_error);
+    if (ok) {
+      sink.Printf("%d %d %d\n", num_cameras(), num_points(), num_observations());
+      for (int k = 0; k < num_observations(); ++k) {
+        sink.Printf("%d %d %.17g %.17g\n", camera_index_[k], point_index_[k],
+                    observations_[2 * static_cast<size_t>(k)],
+                    observations_[2 * static_cast<size_t>(k) + 1]);
+      }
+      for (double v : cameras_) sink.Printf("%.17g\n", v);
+      for (double v : points_) sink.Printf("%.17g\n", v);
+      ok = sink.Finish(&sink_error);
+    }
   }
-  for (double v : cameras_) std::fprintf(file, "%.17g\n", v);
-  for (double v : points_) std::fprintf(file, "%.17g\n", v);
+  if (!ok) {
+    std::fclose(file);
+    if (error != nullptr) *error = path + ": " + sink_error;
+    return false;
+  }
   return FinishWrite(path, file, error);
 }
 

@@ -43,8 +43,13 @@ class BalProblem {
   static bool Load(const std::string& path, BalProblem* problem,
                    std::string* error);
 
-  // Writes the problem as a plain-text BAL file (numbers printed with %.17g,
-  // so Load() of the result reproduces the problem exactly).
+  // Writes the problem as a BAL file, bzip2-compressed if path ends in
+  // ".bz2" and plain text otherwise (numbers printed with %.17g, so Load() of
+  // the result reproduces the problem exactly; the compressed file
+  // decompresses to the bytes of the plain one). The text is streamed
+  // through a small buffer, never held whole in memory: a BAL file of
+  // millions of observations is hundreds of megabytes of text. On failure
+  // returns false with *error naming the path (a partial file may be left).
   bool WriteBal(const std::string& path, std::string* error) const;
 
   // Writes an ASCII PLY point cloud: the points in white and the camera
@@ -54,6 +59,10 @@ class BalProblem {
   // Appends an observation and returns its index. The indices must be valid
   // (checked with a glog CHECK: this is for programmatic construction).
   int AddObservation(int camera_index, int point_index, double x, double y);
+  // Reserves room for this many observations in all, so a generator that
+  // knows its size adds them without the vectors' regrowth (which briefly
+  // holds the old and the new storage).
+  void ReserveObservations(int num_observations);
 
   int num_cameras() const { return static_cast<int>(cameras_.size() / kCameraSize); }
   int num_points() const { return static_cast<int>(points_.size() / kPointSize); }
