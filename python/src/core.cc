@@ -17,11 +17,17 @@
 
 #include "ceres/ceres.h"
 #include "ceres_asker/ceres_asker.h"
+#include "interrupt.h"
 #include "least_squares.h"
 
 namespace py = pybind11;
 
 namespace ceres_asker_python {
+
+void RegisterBal(py::module_& m);
+void RegisterColmap(py::module_& m);
+void RegisterPoseGraph(py::module_& m);
+
 namespace {
 
 /// Component i of f(x), with x the problem's one parameter block.
@@ -55,8 +61,8 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
       const ceres_asker::IterationRecord& r) override {
     if (evaluation_->failed()) return ceres::SOLVER_ABORT;
     py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) {
-      evaluation_->SetError(py::error_already_set());
+    if (std::unique_ptr<py::error_already_set> signal = PendingSignal()) {
+      evaluation_->SetError(std::move(*signal));
       return ceres::SOLVER_ABORT;
     }
     if (callback_.is_none()) return ceres::SOLVER_CONTINUE;
@@ -372,4 +378,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("robust_cost", &ceres_asker_python::RobustCost, py::arg("f"),
         py::arg("loss"), py::arg("f_scale"),
         "(cost, weights) of residuals f: ½ Σ ρ(f_i²) and max(0, ρ'(f_i²)).");
+  // The problem families (bal.cc, colmap.cc, pose_graph.cc); the package's
+  // Python functions check the arguments and call these.
+  ceres_asker_python::RegisterBal(m);
+  ceres_asker_python::RegisterColmap(m);
+  ceres_asker_python::RegisterPoseGraph(m);
 }

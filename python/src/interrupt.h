@@ -1,0 +1,52 @@
+// Ctrl-C during a solve that runs without the GIL.
+//
+// Python's SIGINT handler only sets a flag; the KeyboardInterrupt is raised
+// when the interpreter next runs signal handlers. A solve that has released
+// the GIL never gets there, so after every iteration these callbacks take the
+// GIL and call PyErr_CheckSignals. If a handler raised, the exception is kept
+// and the solve is aborted; ceres_asker and Ceres both leave the best iterate
+// seen in the problem, which the caller returns with the exception.
+#ifndef CERES_ASKER_PYTHON_INTERRUPT_H_
+#define CERES_ASKER_PYTHON_INTERRUPT_H_
+
+#include <pybind11/pybind11.h>
+
+#include <memory>
+
+#include "ceres/iteration_callback.h"
+#include "ceres_asker/options.h"
+
+namespace ceres_asker_python {
+
+namespace py = pybind11;
+
+/// Takes the GIL and runs the pending signal handlers. Returns the exception
+/// one of them raised (KeyboardInterrupt for Ctrl-C), or null.
+std::unique_ptr<py::error_already_set> PendingSignal();
+
+/// The signal check as a ceres_asker iteration callback (ceres_asker::Solve
+/// and every method it runs, plain Ceres included) and as a Ceres one
+/// (ceres::Solve). Not copyable; one per solve.
+class InterruptCheck final : public ceres_asker::IterationCallback,
+                             public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(
+      const ceres_asker::IterationRecord& record) override;
+  ceres::CallbackReturnType operator()(
+      const ceres::IterationSummary& summary) override;
+
+  /// A signal handler raised during the solve.
+  bool raised() const { return error_ != nullptr; }
+  /// It raised KeyboardInterrupt (Ctrl-C).
+  bool interrupted() const;
+  /// Raises what the handler raised. Call with the GIL held, if raised().
+  [[noreturn]] void Rethrow();
+
+ private:
+  ceres::CallbackReturnType Check();
+  std::unique_ptr<py::error_already_set> error_;
+};
+
+}  // namespace ceres_asker_python
+
+#endif  // CERES_ASKER_PYTHON_INTERRUPT_H_
