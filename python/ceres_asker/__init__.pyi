@@ -1,4 +1,5 @@
 # Type stubs of the package ceres_asker (the implementation: _least_squares.py).
+import os
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -52,3 +53,79 @@ def least_squares(
     num_threads: int = ...,
     options: Optional[Mapping[str, Any]] = ...,
 ) -> OptimizeResult: ...
+
+# --- problem families (_types.py, _bal.py, _colmap.py, _pose_graph.py) ---
+
+BA_METHODS: Tuple[str, ...]
+BA_LOSSES: Tuple[str, ...]
+CAMERA_MODELS: Tuple[str, ...]
+POSE_GRAPH_METHODS: Tuple[str, ...]
+INVALID_POINT3D_ID: int
+
+class Bunch(Dict[str, Any]):
+    def __getattr__(self, name: str) -> Any: ...
+
+class Summary(Bunch):
+    def brief_report(self) -> str: ...  # type: ignore[override]
+    def full_report(self) -> str: ...  # type: ignore[override]
+
+_Path = Union[str, "os.PathLike[str]"]
+_Observations = Tuple[Any, Any, Any]
+
+def read_bal(path: _Path) -> Bunch: ...
+def write_bal(path: _Path, cameras: Any, points: Any, observations: _Observations) -> None: ...
+def bundle_adjust(
+    cameras: Any,
+    points: Any,
+    observations: _Observations,
+    camera_model: str = ...,
+    method: str = ...,
+    loss: str = ...,
+    tau: float = ...,
+    max_iterations: int = ...,
+    num_threads: int = ...,
+    linear_solver: str = ...,
+    fix_intrinsics: bool = ...,
+    function_tolerance: float = ...,
+    gnc_levels: int = ...,
+    initial_weight_floor: Optional[float] = ...,
+) -> Bunch: ...
+def synthetic_bal_scene(
+    num_cameras: int = ...,
+    num_points: int = ...,
+    observation_probability: float = ...,
+    pixel_noise: float = ...,
+    outlier_fraction: float = ...,
+    outlier_magnitude: float = ...,
+    min_outlier_offset: float = ...,
+    focal: float = ...,
+    camera_rotation_perturbation: float = ...,
+    camera_translation_perturbation: float = ...,
+    point_perturbation: float = ...,
+    seed: int = ...,
+) -> Tuple[Bunch, Bunch, np.ndarray]: ...
+def read_colmap(path: _Path, format: Optional[str] = ...) -> Bunch: ...
+def write_colmap(path: _Path, model: Mapping[str, Any], format: str = ...,
+                 overwrite: bool = ...) -> None: ...
+def read_g2o(path: _Path) -> Bunch: ...
+def write_g2o(path: _Path, graph: Mapping[str, Any], vertices: Optional[Any] = ...) -> None: ...
+def chain_odometry(graph: Mapping[str, Any]) -> np.ndarray: ...
+def optimize_pose_graph(
+    graph: Mapping[str, Any],
+    initial: Any = ...,
+    method: str = ...,
+    robust_edges: str = ...,
+    max_iterations: int = ...,
+    max_time: Optional[float] = ...,
+    num_threads: int = ...,
+    linear_solver: str = ...,
+    initial_scale: float = ...,
+) -> Bunch: ...
+def synthetic_pose_graph(
+    dimension: int = ...,
+    num_poses: int = ...,
+    seed: int = ...,
+    outlier_fraction: float = ...,
+    outlier_model: str = ...,
+    outlier_seed: int = ...,
+) -> Tuple[Bunch, np.ndarray]: ...
