@@ -309,7 +309,10 @@ TEST(CityScene, MeanTrackLengthIsTheRequestedOne) {
 }
 
 TEST(CityScene, SizeFollowsTheRequestedObservations) {
-  for (const int n : {10000, 40000, 120000}) {
+  // 51 cameras fill a segment: 51500 observations make 103 cameras, the
+  // last one alone on the third street segment (the top of the first
+  // block), which must still share views with the others.
+  for (const int n : {10000, 51500, 120000}) {
     CitySceneOptions options = SmallOptions();
     options.num_observations = n;
     const Scene scene = Make(options);

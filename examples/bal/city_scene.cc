@@ -33,6 +33,8 @@ constexpr double kImageMargin = 1.0;
 // Rays of the anchor camera tried per point before the point settles for
 // fewer cameras than its drawn track length.
 constexpr int kRayAttempts = 8;
+// Turns as anchor without a point after which an unused camera is turned.
+constexpr int kTurnAfter = 2;
 constexpr int kMaxTrackLength = 64;
 // Blocks are shrunk by this (metres) in the occlusion test, so that a point
 // on a facade is not hidden by its own building.
@@ -199,22 +201,27 @@ struct CameraFrame {
 };
 
 // Street segments between two neighbouring intersections: horizontal ones
-// run from (i P, j P) to ((i+1) P, j P), vertical ones to (i P, (j+1) P).
+// lie between (i P, j P) and ((i+1) P, j P), vertical ones between (i P, j P)
+// and (i P, (j+1) P). Cameras fill a segment from its start: (i P, j P), or
+// the other end if reversed.
 struct Segment {
   bool horizontal;
   int i, j;
+  bool reversed;
 };
 
 // The first `count` segments, block by block in growing squares from block
-// (0, 0), so that every prefix is one connected street network: each new
-// block touches the ones before it, and its four sides are taken in order
-// around it.
+// (0, 0): shell k is blocks (k, 0..k), then (0..k-1, k). A block's new sides
+// are taken counter-clockwise from its bottom-left corner (bottom, right,
+// top reversed, left reversed), and every new side starts where a side
+// taken before it ends. So the cameras of any prefix, even one that ends
+// partway along a segment, form one connected chain of streets.
 std::vector<Segment> SegmentsInGrowthOrder(int count) {
   std::vector<Segment> segments;
   std::set<std::tuple<bool, int, int>> taken;
-  auto add = [&](bool horizontal, int i, int j) {
+  auto add = [&](bool horizontal, int i, int j, bool reversed) {
     if (static_cast<int>(segments.size()) < count && taken.emplace(horizontal, i, j).second) {
-      segments.push_back({horizontal, i, j});
+      segments.push_back({horizontal, i, j, reversed});
     }
   };
   for (int k = 0; static_cast<int>(segments.size()) < count; ++k) {
@@ -222,10 +229,10 @@ std::vector<Segment> SegmentsInGrowthOrder(int count) {
     for (int j = 0; j <= k; ++j) shell.emplace_back(k, j);
     for (int i = 0; i < k; ++i) shell.emplace_back(i, k);
     for (const auto& [i, j] : shell) {
-      add(true, i, j);
-      add(false, i + 1, j);
-      add(true, i, j + 1);
-      add(false, i, j);
+      add(true, i, j, false);
+      add(false, i + 1, j, false);
+      add(true, i, j + 1, true);
+      add(false, i, j, true);
     }
   }
   return segments;
@@ -446,20 +453,39 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
   const int num_cameras = NumCameras(options);
   const City city(options, StreamSeed(options.seed, kLayoutStream));
 
-  // Cameras along the streets, a whole number per segment.
+  // Cameras along the streets, camera_spacing apart, segment by segment.
   Random layout(StreamSeed(options.seed, kLayoutStream));
   const double pitch = city.pitch();
-  const int per_segment = std::max(1, static_cast<int>(std::lround(pitch / options.camera_spacing)));
+  const int per_segment =
+      std::max(1, static_cast<int>(std::lround(pitch / options.camera_spacing)));
   const double spacing = pitch / per_segment;
-  const std::vector<Segment> segments =
+  std::vector<Segment> segments =
       SegmentsInGrowthOrder((num_cameras + per_segment - 1) / per_segment);
+  // Shift the grid by whole blocks so that the world origin is near the
+  // middle of the cameras, as a reconstruction's would be: BAL's t = -R c
+  // grows with the distance from the origin.
+  {
+    double sum[2] = {0.0, 0.0};
+    for (const Segment& s : segments) {
+      sum[0] += s.i;
+      sum[1] += s.j;
+    }
+    const int shift[2] = {static_cast<int>(std::lround(sum[0] / segments.size())),
+                          static_cast<int>(std::lround(sum[1] / segments.size()))};
+    for (Segment& s : segments) {
+      s.i -= shift[0];
+      s.j -= shift[1];
+    }
+  }
   BalProblem truth(num_cameras, 0);
   std::vector<CameraFrame> frames(num_cameras);
+  std::vector<double> yaws(num_cameras), tilts(num_cameras);
   for (int i = 0; i < num_cameras; ++i) {
     const Segment& s = segments[i / per_segment];
     const double along[2] = {s.horizontal ? 1.0 : 0.0, s.horizontal ? 0.0 : 1.0};
     const double side[2] = {-along[1], along[0]};
-    const double u = (i % per_segment + 0.5) * spacing;
+    const double start = (i % per_segment + 0.5) * spacing;
+    const double u = s.reversed ? pitch - start : start;
     const double lateral = layout.Uniform(-0.25, 0.25) * options.street_width;
     const double c[3] = {s.i * pitch + u * along[0] + lateral * side[0],
                          s.j * pitch + u * along[1] + lateral * side[1],
@@ -474,6 +500,8 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
     const double focal =
         options.focal * (1.0 + layout.Uniform(-options.focal_jitter, options.focal_jitter));
     MakeCamera(c, yaw, tilt, focal, truth.mutable_camera(i), &frames[i]);
+    yaws[i] = yaw;
+    tilts[i] = tilt;
   }
 
   // Whether camera k sees the point X on a surface with normal n (the
@@ -511,6 +539,7 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
   truth.mutable_points()->reserve(
       3 * static_cast<size_t>(1.02 * target / options.mean_track_length + 64));
   std::vector<int> visible, best;
+  std::vector<int> observations_of(num_cameras, 0), anchor_failures(num_cameras, 0);
   int carry = 0;          // observations earlier points could not take
   int next_anchor = 0;
   long long failures_in_a_row = 0;
@@ -546,6 +575,14 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
       }
     }
     if (best.size() < 2) {
+      // A camera that sees nothing another camera sees (e.g. the last one,
+      // looking down a street without cameras) is turned by 90 degrees
+      // after every kTurnAfter failures, as long as no observation uses it.
+      if (observations_of[anchor] == 0 && ++anchor_failures[anchor] % kTurnAfter == 0) {
+        yaws[anchor] += 0.5 * kPi;
+        MakeCamera(frames[anchor].c, yaws[anchor], tilts[anchor], frames[anchor].focal,
+                   truth.mutable_camera(anchor), &frames[anchor]);
+      }
       if (++failures_in_a_row > max_failures_in_a_row) {
         if (error != nullptr) {
           *error = "MakeCityScene: " + std::to_string(failures_in_a_row) +
@@ -572,6 +609,7 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
       CHECK(BalReprojectionError::Residual(truth.camera(best[k]), truth.point(point), 0.0, 0.0,
                                            projection));
       truth.AddObservation(best[k], point, projection[0], projection[1]);
+      ++observations_of[best[k]];
     }
   }
 
@@ -606,15 +644,22 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
   if (ground_truth != nullptr) *ground_truth = truth;
   // The initial guess: perturbed cameras and points, in place.
   Random perturbation(StreamSeed(options.seed, kPerturbationStream));
+  // The rotation turns about the camera centre and the centre moves: BAL's
+  // t = -R c would move the centre by the rotation times the distance from
+  // the world origin.
   for (int i = 0; i < num_cameras; ++i) {
     double* camera = truth.mutable_camera(i);
     const double delta[3] = {options.camera_rotation_perturbation * perturbation.Normal(),
                              options.camera_rotation_perturbation * perturbation.Normal(),
                              options.camera_rotation_perturbation * perturbation.Normal()};
-    ComposeRotation(delta, camera);
-    for (int c = 3; c < 6; ++c) {
-      camera[c] += options.camera_translation_perturbation * perturbation.Normal();
+    double c[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k] = frames[i].c[k] + options.camera_translation_perturbation * perturbation.Normal();
     }
+    ComposeRotation(delta, camera);
+    double Rc[3];
+    ceres::AngleAxisRotatePoint(camera, c, Rc);
+    for (int k = 0; k < 3; ++k) camera[3 + k] = -Rc[k];
   }
   for (double& v : *truth.mutable_points()) {
     v += options.point_perturbation * perturbation.Normal();

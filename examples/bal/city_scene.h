@@ -16,7 +16,9 @@
 // the centre and at about eye height), looking sideways at the facades or
 // along the street, slightly upwards. The streets are filled block by block
 // in growing squares from one corner, so the scene is one connected piece
-// at every size. Each point is made by casting the ray of a random pixel of
+// at every size (then the grid is moved by whole blocks to put the world
+// origin near the middle of the cameras). A camera that shares no view with
+// another one (the last of a street) is turned until it does. Each point is made by casting the ray of a random pixel of
 // one camera (every camera in turn) into the city: it is where the ray first
 // hits a facade or the ground. Its track is that camera and others, drawn at
 // random among the cameras that really see the point: within
@@ -103,9 +105,9 @@ struct CitySceneOptions {
   double min_outlier_offset = 20.0;
 
   // The initial guess (Gaussian standard deviations): each camera rotation
-  // is composed with a random rotation of about this angle per axis (rad),
-  // its translation and every point get this much noise per coordinate
-  // (metres).
+  // is composed with a random rotation of about this angle per axis (rad)
+  // about the camera centre, and the centre and every point get this much
+  // noise per coordinate (metres).
   double camera_rotation_perturbation = 0.01;
   double camera_translation_perturbation = 0.1;
   double point_perturbation = 0.1;
