@@ -2,6 +2,7 @@
 // chained-odometry guess (chained_odometry.h): every record type, ids without
 // a VERTEX line, FIX, and every malformed input refused with file, line and
 // what was expected.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -182,6 +183,50 @@ TEST(G2oReader, RefusesInformationThatIsNotPositiveDefinite) {
 TEST(G2oReader, RefusesZeroQuaternions) {
   EXPECT_THAT(ParseError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n"),
               HasSubstr("test.g2o:1: the quaternion (qx qy qz qw) is zero"));
+}
+
+// Found by tests/fuzz/g2o_reader_fuzzer (reproducers in
+// tests/fuzz/g2o_crashes/): a component near the largest double made the
+// norm overflow, and the quaternion came out as zero.
+TEST(G2oReader, NormalisesQuaternionsWhoseNormOverflows) {
+  const std::string text = std::string("EDGE_SE3:QUAT 0 1 1 0 0 1e308 0 1e308 1") + kInfo3d +
+                           "\nVERTEX_SE3:QUAT 1 0 0 0 0 0 -1.5e308 1\n";
+  PoseGraph graph;
+  std::string error;
+  ASSERT_TRUE(Parse(text, &graph, &error)) << error;
+  const Eigen::Quaterniond& q = graph.edges[0].measurement3d.q;
+  EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(q.x(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(q.z(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(graph.vertices.poses3d[1].q.z(), -1.0, 1e-15);
+}
+
+// Found by the fuzzer: such a quaternion has components below the smallest
+// normal double, which the writer wrote and the reader then refused.
+TEST(G2oReader, ReadsNumbersBelowTheSmallestNormalDoubleButNotBeyondTheLargest) {
+  const std::string text = std::string("EDGE_SE2 0 1 1e-310 2.5e-320 0") + kInfo2d + "\n";
+  PoseGraph graph;
+  std::string error;
+  ASSERT_TRUE(Parse(text, &graph, &error)) << error;
+  EXPECT_EQ(graph.edges[0].measurement2d.p.x(), 1e-310);
+  EXPECT_EQ(graph.edges[0].measurement2d.p.y(), 2.5e-320);
+  EXPECT_THAT(ParseError(std::string("EDGE_SE2 0 1 1e309 0 0") + kInfo2d + "\n"),
+              HasSubstr("test.g2o:1: EDGE_SE2 field 3 '1e309' is not a finite number"));
+}
+
+// Found by the fuzzer: atan2 returns −π for an angle of −π, outside the
+// documented (−π, π].
+TEST(G2oReader, AnglesOfMinusPiComeBackAsPi) {
+  const std::string text = std::string("VERTEX_SE2 0 0 0 -3.141592653589793\n") +
+                           "EDGE_SE2 0 1 1 0 -3.1415926535897931" + kInfo2d + "\n";
+  PoseGraph graph;
+  std::string error;
+  ASSERT_TRUE(Parse(text, &graph, &error)) << error;
+  EXPECT_EQ(graph.vertices.poses2d[0].theta, M_PI);
+  EXPECT_EQ(graph.edges[0].measurement2d.theta, M_PI);
+  EXPECT_EQ(NormalizeAngle(-M_PI), M_PI);
+  EXPECT_EQ(NormalizeAngle(M_PI), M_PI);
+  EXPECT_GT(NormalizeAngle(-3.0 * M_PI), -M_PI);  // −π + 3.7e-16 (−3π rounded)
 }
 
 TEST(G2oReader, RefusesAFileWithoutEdgesAndFixOfUnknownIds) {

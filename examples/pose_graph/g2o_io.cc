@@ -30,13 +30,16 @@ std::string Where(const std::string& name, int line) {
   return name + ":" + std::to_string(line) + ": ";
 }
 
-// Strict number parsing: the whole token must be a finite number.
+// Strict number parsing: the whole token must be a finite number. A
+// magnitude below the smallest normal double is kept as strtod rounds it
+// (subnormal or 0; strtod reports ERANGE for it, but it is a finite number,
+// and one the writer can produce, e.g. a quaternion's tiny component); one
+// beyond the largest double is refused (strtod returns ±∞).
 bool ParseDouble(const std::string& token, double* value) {
   if (token.empty()) return false;
-  errno = 0;
   char* end = nullptr;
   *value = std::strtod(token.c_str(), &end);
-  return end == token.c_str() + token.size() && errno != ERANGE && std::isfinite(*value);
+  return end == token.c_str() + token.size() && std::isfinite(*value);
 }
 
 bool ParseInt(const std::string& token, int* value) {
@@ -106,12 +109,16 @@ bool UpperTriangleToInformation(const double* upper, int n, const std::string& w
 
 bool MakeQuaternion(double x, double y, double z, double w, const std::string& where,
                     Eigen::Quaterniond* q, std::string* error) {
-  const Eigen::Quaterniond raw(w, x, y, z);
-  if (!(raw.norm() > 1e-12)) {
-    *error = where + "the quaternion (qx qy qz qw) is zero";
+  // Divided by its largest |component| first: the plain norm of (1e308, 0,
+  // 0, 1) overflows to ∞ and would normalise it to zero.
+  const Eigen::Vector4d raw(x, y, z, w);
+  const double largest = raw.cwiseAbs().maxCoeff();
+  if (!(raw.stableNorm() > 1e-12)) {
+    *error = where + "the quaternion (qx qy qz qw) is zero (norm below 1e-12)";
     return false;
   }
-  *q = raw.normalized();
+  const Eigen::Vector4d unit = (raw / largest).normalized();
+  *q = Eigen::Quaterniond(unit[3], unit[0], unit[1], unit[2]);
   return true;
 }
 

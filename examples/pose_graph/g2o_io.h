@@ -8,6 +8,8 @@
 //   EDGE_SE3:QUAT i j dx dy dz dqx dqy dqz dqw I11 … I66  (21, upper triangle,
 //                                                         translation first)
 //   FIX id
+// Numbers: any token strtod reads whole to a finite double (subnormals
+// included; beyond ±DBL_MAX is refused). Quaternions are normalised.
 // Anything else — another record type, a missing or non-numeric field, 2D and
 // 3D records in one file, a duplicate vertex, an edge from a pose to itself,
 // an information matrix that is not positive definite, a zero quaternion —

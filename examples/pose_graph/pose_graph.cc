@@ -17,8 +17,11 @@ int PoseGraph::NumLoopClosures() const {
 }
 
 double NormalizeAngle(double theta) {
-  // atan2 maps to (−π, π] exactly, also for angles many turns away.
-  return std::atan2(std::sin(theta), std::cos(theta));
+  // atan2 is exact also for angles many turns away, but its range is
+  // [−π, π]: atan2(−0, −1) and −π itself (sin(−π) rounds to −1.2e-16) give
+  // −π, which the half-open (−π, π] maps to π.
+  const double normalized = std::atan2(std::sin(theta), std::cos(theta));
+  return normalized == -M_PI ? M_PI : normalized;
 }
 
 Pose2d Compose(const Pose2d& a, const Pose2d& b) {
