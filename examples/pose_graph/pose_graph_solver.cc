@@ -44,6 +44,18 @@ DEFINE_int32(num_threads, 1, "Threads for the Jacobians and the linear solver.")
 DEFINE_string(linear_solver, "sparse_normal_cholesky",
               "A ceres::LinearSolverType, e.g. sparse_normal_cholesky, sparse_schur, "
               "iterative_schur, cgnr, dense_qr.");
+DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
+              "A ceres::SparseLinearAlgebraLibraryType: suite_sparse, eigen_sparse, cx_sparse.");
+DEFINE_string(preconditioner, "jacobi",
+              "A ceres::PreconditionerType for cgnr: jacobi, identity, or subset (the subset "
+              "is the odometry edges, a chain without fill-in).");
+DEFINE_int32(max_linear_solver_iterations, 500, "CGNR's iteration limit per step.");
+DEFINE_string(step_linear_solver, "native",
+              "ceres_asker's step solver: native (its own normal equations where they apply) "
+              "or ceres (a shadow ceres::Problem, every Ceres linear solver).");
+DEFINE_string(threshold_rule, "chi2_99",
+              "The kernel threshold: chi2_99 (tau^2 = chi2_dof(0.99)) or convex_chi2_99 "
+              "(tau^2 = 3 chi2_dof(0.99), the 99 % quantile inside the kernel's convex region).");
 DEFINE_int32(max_num_iterations, 100, "Iterations of the method.");
 DEFINE_double(max_solver_time_in_seconds, 1e9, "Wall-time limit of the method.");
 DEFINE_string(output, "", "Write the estimate as CSV (id,x,y,theta or id,x,y,z,qx,qy,qz,qw).");
@@ -114,6 +126,28 @@ int Main() {
   if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &run.linear_solver_type)) {
     return Fail("--linear_solver=" + FLAGS_linear_solver + " is not a ceres::LinearSolverType");
   }
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(FLAGS_sparse_linear_algebra_library,
+                                                      &run.sparse_linear_algebra_library_type)) {
+    return Fail("--sparse_linear_algebra_library=" + FLAGS_sparse_linear_algebra_library +
+                " is not a ceres::SparseLinearAlgebraLibraryType");
+  }
+  if (!ceres::StringToPreconditionerType(FLAGS_preconditioner, &run.preconditioner_type)) {
+    return Fail("--preconditioner=" + FLAGS_preconditioner + " is not a ceres::PreconditionerType");
+  }
+  if (FLAGS_max_linear_solver_iterations < 1) {
+    return Fail("--max_linear_solver_iterations must be ≥ 1");
+  }
+  run.max_linear_solver_iterations = FLAGS_max_linear_solver_iterations;
+  if (FLAGS_step_linear_solver == "native") {
+    run.step_linear_solver = StepLinearSolver::kNative;
+  } else if (FLAGS_step_linear_solver == "ceres") {
+    run.step_linear_solver = StepLinearSolver::kCeres;
+  } else {
+    return Fail("--step_linear_solver=" + FLAGS_step_linear_solver + " is not native or ceres");
+  }
+  if (!StringToThresholdRule(FLAGS_threshold_rule, &run.threshold_rule)) {
+    return Fail("--threshold_rule=" + FLAGS_threshold_rule + " is not chi2_99 or convex_chi2_99");
+  }
   if (FLAGS_num_threads < 1) return Fail("--num_threads must be ≥ 1");
   if (FLAGS_max_num_iterations < 1) return Fail("--max_num_iterations must be ≥ 1");
   run.num_threads = FLAGS_num_threads;
@@ -154,6 +188,7 @@ int Main() {
   // The reference: the outlier-free optimum from the same start.
   Trajectory reference;
   double reference_cost = -1.0;
+  double reference_time = 0.0;
   bool reference_converged = true;
   if (!FLAGS_reference.empty()) {
     if (!ReadTrajectoryCsv(FLAGS_reference, graph, &reference, &error)) return Fail(error);
@@ -166,6 +201,7 @@ int Main() {
     l2.full_report = false;
     RunResult clean;
     if (!RunMethod(graph, start, l2, &clean, &error)) return Fail("reference: " + error);
+    reference_time = clean.time_in_seconds;
     reference_converged = clean.termination_type == ceres::CONVERGENCE;
     bool all_vertices = true;
     for (int k = 0; k < graph.NumPoses(); ++k) all_vertices = all_vertices && graph.has_vertex[k];
@@ -242,7 +278,13 @@ int Main() {
        << ", \"termination\": " << JsonString(ceres::TerminationTypeToString(result.termination_type))
        << ", \"message\": " << JsonString(result.message) << ", \"time\": " << result.time_in_seconds
        << ", \"num_threads\": " << FLAGS_num_threads
-       << ", \"linear_solver\": " << JsonString(FLAGS_linear_solver) << "}";
+       << ", \"linear_solver\": " << JsonString(FLAGS_linear_solver)
+       << ", \"sparse_linear_algebra_library\": "
+       << JsonString(FLAGS_sparse_linear_algebra_library)
+       << ", \"preconditioner\": " << JsonString(FLAGS_preconditioner)
+       << ", \"step_linear_solver_used\": " << JsonString(result.step_linear_solver_used)
+       << ", \"threshold_rule\": " << JsonString(FLAGS_threshold_rule)
+       << ", \"reference_time\": " << reference_time << "}";
   std::cout << "RESULT " << json.str() << "\n";
   return 0;
 }

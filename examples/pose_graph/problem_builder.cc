@@ -12,8 +12,20 @@
 namespace ceres_asker {
 namespace pose_graph {
 
-double InlierThreshold(int dimension) {
-  return std::sqrt(dimension == 2 ? kChiSquare99Dof3 : kChiSquare99Dof6);
+double InlierThreshold(int dimension, ThresholdRule rule) {
+  const double chi2 = dimension == 2 ? kChiSquare99Dof3 : kChiSquare99Dof6;
+  return std::sqrt(rule == ThresholdRule::kConvexChiSquare99 ? 3.0 * chi2 : chi2);
+}
+
+bool StringToThresholdRule(const std::string& name, ThresholdRule* rule) {
+  if (name == "chi2_99") {
+    *rule = ThresholdRule::kChiSquare99;
+  } else if (name == "convex_chi2_99") {
+    *rule = ThresholdRule::kConvexChiSquare99;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 namespace {
@@ -40,6 +52,7 @@ std::unique_ptr<PoseGraphProblem> PoseGraphProblem::Create(const PoseGraph& grap
                                                            const Trajectory& initial,
                                                            Kernel kernel,
                                                            RobustEdges robust_edges,
+                                                           ThresholdRule rule,
                                                            std::string* error) {
   const int n = graph.NumPoses();
   if (graph.dimension != 2 && graph.dimension != 3) {
@@ -55,7 +68,7 @@ std::unique_ptr<PoseGraphProblem> PoseGraphProblem::Create(const PoseGraph& grap
   std::unique_ptr<PoseGraphProblem> result(new PoseGraphProblem);
   PoseGraphProblem& pg = *result;
   pg.dimension_ = graph.dimension;
-  pg.tau_ = InlierThreshold(graph.dimension);
+  pg.tau_ = InlierThreshold(graph.dimension, rule);
   pg.problem_ = std::make_unique<ceres::Problem>();
   const int d = graph.dimension;
   pg.positions_.resize(d * n);
@@ -100,6 +113,7 @@ std::unique_ptr<PoseGraphProblem> PoseGraphProblem::Create(const PoseGraph& grap
         cost, loss, pg.position(e.from), pg.orientation(e.from), pg.position(e.to),
         pg.orientation(e.to)));
     pg.is_robust_.push_back(robust && loss != nullptr);
+    pg.is_odometry_.push_back(e.is_odometry);
   }
   for (int k = 0; k < n; ++k) {
     if (!added[k] || !(k == 0 || graph.is_fixed[k])) continue;
@@ -107,6 +121,14 @@ std::unique_ptr<PoseGraphProblem> PoseGraphProblem::Create(const PoseGraph& grap
     problem->SetParameterBlockConstant(pg.orientation(k));
   }
   return result;
+}
+
+std::vector<ceres::ResidualBlockId> PoseGraphProblem::OdometryBlocks() const {
+  std::vector<ceres::ResidualBlockId> blocks;
+  for (size_t e = 0; e < residual_blocks_.size(); ++e) {
+    if (is_odometry_[e]) blocks.push_back(residual_blocks_[e]);
+  }
+  return blocks;
 }
 
 Trajectory PoseGraphProblem::CurrentTrajectory() const {

@@ -28,9 +28,23 @@ namespace pose_graph {
 constexpr double kChiSquare99Dof3 = 11.344866730144373;
 constexpr double kChiSquare99Dof6 = 16.811893829770927;
 
+// How the kernel's threshold τ follows from the edge's dimension (dof = 3 in
+// 2D, 6 in 3D); both are rules on the whitened χ² distribution of an inlier,
+// never a number per dataset.
+enum class ThresholdRule {
+  // τ² = χ²_dof(0.99): 99 % of the inliers' ‖r‖² lie below τ².
+  kChiSquare99,
+  // τ² = 3·χ²_dof(0.99): the smooth truncated kernel is convex for
+  // ‖r‖² < τ²/3, so this puts the 99 % quantile in its convex region.
+  kConvexChiSquare99,
+};
+
 // The inlier threshold on ‖r‖ (not squared) for an edge of a graph of this
-// dimension: sqrt(χ²_dof(0.99)), dof = 3 in 2D, 6 in 3D.
-double InlierThreshold(int dimension);
+// dimension: sqrt(χ²_dof(0.99)) by default, √3 times that with
+// kConvexChiSquare99.
+double InlierThreshold(int dimension, ThresholdRule rule = ThresholdRule::kChiSquare99);
+// "chi2_99" and "convex_chi2_99".
+bool StringToThresholdRule(const std::string& name, ThresholdRule* rule);
 
 enum class Kernel {
   kNone,            // plain least squares
@@ -51,12 +65,23 @@ class PoseGraphProblem {
   // problem owns its cost functions, losses and manifolds.
   static std::unique_ptr<PoseGraphProblem> Create(const PoseGraph& graph,
                                                   const Trajectory& initial, Kernel kernel,
-                                                  RobustEdges robust_edges, std::string* error);
+                                                  RobustEdges robust_edges, std::string* error) {
+    return Create(graph, initial, kernel, robust_edges, ThresholdRule::kChiSquare99, error);
+  }
+  // The same with τ = InlierThreshold(graph.dimension, rule) for every
+  // kernel that has a scale (not DCS, whose Φ = 1).
+  static std::unique_ptr<PoseGraphProblem> Create(const PoseGraph& graph,
+                                                  const Trajectory& initial, Kernel kernel,
+                                                  RobustEdges robust_edges, ThresholdRule rule,
+                                                  std::string* error);
 
   ceres::Problem* problem() { return problem_.get(); }
   // residual_blocks()[e] is edge e's block; is_robust(e) whether it has a loss.
   const std::vector<ceres::ResidualBlockId>& residual_blocks() const { return residual_blocks_; }
   bool is_robust(int edge) const { return is_robust_[edge]; }
+  // The blocks of the odometry edges (pose k−1 to pose k): a spanning chain
+  // without fill-in, the subset a SUBSET preconditioner can factor cheaply.
+  std::vector<ceres::ResidualBlockId> OdometryBlocks() const;
   double tau() const { return tau_; }
 
   // The current parameters as a trajectory (quaternions normalised).
@@ -79,6 +104,7 @@ class PoseGraphProblem {
   std::vector<double> orientations_;
   std::vector<ceres::ResidualBlockId> residual_blocks_;
   std::vector<bool> is_robust_;
+  std::vector<bool> is_odometry_;
 };
 
 }  // namespace pose_graph

@@ -45,10 +45,22 @@ Kernel KernelOf(PoseGraphMethod method) {
 
 bool RunsOnCeres(PoseGraphMethod method) { return KernelOf(method) != Kernel::kSmoothTruncated; }
 
-ceres::Solver::Options SolverOptions(const RunOptions& options) {
+// The linear algebra both engines share.
+void SetLinearAlgebra(const RunOptions& options, PoseGraphProblem* pg, ceres::Solver::Options* s) {
+  s->linear_solver_type = options.linear_solver_type;
+  s->sparse_linear_algebra_library_type = options.sparse_linear_algebra_library_type;
+  s->preconditioner_type = options.preconditioner_type;
+  s->max_linear_solver_iterations = options.max_linear_solver_iterations;
+  s->num_threads = options.num_threads;
+  if (options.preconditioner_type == ceres::SUBSET) {
+    const std::vector<ceres::ResidualBlockId> odometry = pg->OdometryBlocks();
+    s->residual_blocks_for_subset_preconditioner.insert(odometry.begin(), odometry.end());
+  }
+}
+
+ceres::Solver::Options SolverOptions(const RunOptions& options, PoseGraphProblem* pg) {
   ceres::Solver::Options s;
-  s.linear_solver_type = options.linear_solver_type;
-  s.num_threads = options.num_threads;
+  SetLinearAlgebra(options, pg, &s);
   s.max_num_iterations = options.max_num_iterations;
   s.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
   s.minimizer_progress_to_stdout = options.progress_to_stdout;
@@ -77,13 +89,20 @@ bool StringToPoseGraphMethod(const std::string& name, PoseGraphMethod* method) {
 bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptions& options,
                RunResult* result, std::string* error) {
   auto pg = PoseGraphProblem::Create(graph, initial, KernelOf(options.method),
-                                     options.robust_edges, error);
+                                     options.robust_edges, options.threshold_rule, error);
   if (pg == nullptr) return false;
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   if (RunsOnCeres(options.method)) {
     ceres::Solver::Summary summary;
-    ceres::Solve(SolverOptions(options), pg->problem(), &summary);
+    const ceres::Solver::Options solver_options = SolverOptions(options, pg.get());
+    std::string invalid;
+    if (!solver_options.IsValid(&invalid)) {
+      *error = "ceres::Solver::Options: " + invalid;
+      return false;
+    }
+    ceres::Solve(solver_options, pg->problem(), &summary);
+    r.step_linear_solver_used = "ceres";
     r.initial_cost = summary.initial_cost;
     r.final_cost = summary.final_cost;
     r.num_iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -123,8 +142,8 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     o.max_num_iterations = options.max_num_iterations;
     o.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
     o.minimizer_progress_to_stdout = options.progress_to_stdout;
-    o.solver_options.linear_solver_type = options.linear_solver_type;
-    o.solver_options.num_threads = options.num_threads;
+    SetLinearAlgebra(options, pg.get(), &o.solver_options);
+    o.step_linear_solver = options.step_linear_solver;
     std::string invalid;
     if (!o.IsValid(&invalid)) {
       *error = "ceres_asker::Options: " + invalid;
@@ -138,6 +157,7 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     r.termination_type = summary.termination_type;
     r.message = summary.message;
     r.brief_report = summary.BriefReport();
+    r.step_linear_solver_used = StepLinearSolverToString(summary.step_linear_solver_used);
     if (options.full_report) std::cout << summary.FullReport() << "\n";
     if (!summary.IsSolutionUsable()) {
       *error = "ceres_asker::Solve: " + summary.message;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ceres/types.h"
+#include "ceres_asker/options.h"
 #include "examples/pose_graph/pose_graph.h"
 #include "examples/pose_graph/problem_builder.h"
 
@@ -35,7 +36,20 @@ bool StringToPoseGraphMethod(const std::string& name, PoseGraphMethod* method);
 struct RunOptions {
   PoseGraphMethod method = PoseGraphMethod::kAsker;
   RobustEdges robust_edges = RobustEdges::kLoopClosures;
+  // The linear algebra of every step (docs/POSE_GRAPH.md, "Linear solver
+  // for large graphs", for what was measured). With CGNR and
+  // preconditioner SUBSET the subset is the odometry edges: a chain, whose
+  // normal matrix a sparse Cholesky factors without fill-in.
   ceres::LinearSolverType linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  ceres::SparseLinearAlgebraLibraryType sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  ceres::PreconditionerType preconditioner_type = ceres::JACOBI;
+  // Solver::Options::max_linear_solver_iterations (CGNR).
+  int max_linear_solver_iterations = 500;
+  // ceres_asker's methods: Options::step_linear_solver (the library's
+  // default, kNative, falls back to kCeres where it does not apply).
+  StepLinearSolver step_linear_solver = StepLinearSolver::kNative;
+  // The kernel threshold's rule (problem_builder.h).
+  ThresholdRule threshold_rule = ThresholdRule::kChiSquare99;
   int num_threads = 1;
   int max_num_iterations = 100;
   double max_solver_time_in_seconds = 1e9;
@@ -60,6 +74,9 @@ struct RunResult {
   std::string message;
   std::string brief_report;
   double time_in_seconds = 0.0;
+  // ceres_asker's methods: what solved the steps (Summary's
+  // step_linear_solver_used), "ceres" for the Ceres baselines.
+  std::string step_linear_solver_used;
   // Per edge: kept as an inlier. For ceres_asker's methods a robust edge is
   // kept when its final IRLS weight (Summary::robust_blocks[k].weight) is
   // > 0, i.e. ‖r‖ < τ; for the Ceres baselines, whose Summary has no weights,
