@@ -168,9 +168,13 @@ int main(int argc, char** argv) {
     if (!ceres_asker::bal::MakeCityScene(scene, &initial, nullptr, nullptr, &error)) {
       return Fail(error);
     }
-    std::printf("city scene generated in %.2f s\n",
+    // The mean track length can fall short of the request (see
+    // CitySceneOptions::mean_track_length): say what was made.
+    std::printf("city scene generated in %.2f s: mean track length %.2f (asked for %g)\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                    .count());
+                    .count(),
+                static_cast<double>(initial.num_observations()) / initial.num_points(),
+                FLAGS_city_track_length);
     name = "city";
   } else if (FLAGS_synthetic) {
     ceres_asker::bal::SyntheticSceneOptions scene;

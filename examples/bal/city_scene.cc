@@ -41,7 +41,13 @@ constexpr int kMaxTrackLength = 64;
 constexpr double kFacadeEpsilon = 1e-3;
 
 // Independent random streams, one per stage (see CitySceneOptions::seed).
-enum Stream : uint64_t { kLayoutStream = 1, kTrackStream, kNoiseStream, kPerturbationStream };
+enum Stream : uint64_t {
+  kBuildingStream = 1,  // block heights (a hash, not a sequence)
+  kLayoutStream,        // camera positions, headings and focal lengths
+  kTrackStream,         // rays, track lengths, track members
+  kNoiseStream,         // outliers and pixel noise
+  kPerturbationStream   // the initial guess
+};
 
 uint64_t SplitMix64(uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -350,15 +356,15 @@ bool Invalid(const char* field, double value, const std::string& constraint,
 
 bool CitySceneOptions::IsValid(std::string* error) const {
   // Written as !(value in range) so that NaN fails every check.
-  if (!(observations_per_camera > 0.0 && std::isfinite(observations_per_camera))) {
-    return Invalid("observations_per_camera", observations_per_camera, "> 0", error);
+  if (!(observations_per_camera >= 1.0 && std::isfinite(observations_per_camera))) {
+    return Invalid("observations_per_camera", observations_per_camera, ">= 1", error);
   }
   if (!(num_observations >= 1 && num_observations <= 1000000000)) {
     return Invalid("num_observations", num_observations, "in [1, 1e9]", error);
   }
   if (NumCameras(*this) < 2) {
     std::ostringstream constraint;
-    constraint << ">= 2 * observations_per_camera = " << 2 * observations_per_camera
+    constraint << ">= 1.5 * observations_per_camera = " << 1.5 * observations_per_camera
                << " (num_observations / observations_per_camera, rounded, is the number of "
                   "cameras, and there must be at least 2)";
     return Invalid("num_observations", num_observations, constraint.str(), error);
@@ -451,7 +457,7 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
     return false;
   }
   const int num_cameras = NumCameras(options);
-  const City city(options, StreamSeed(options.seed, kLayoutStream));
+  const City city(options, StreamSeed(options.seed, kBuildingStream));
 
   // Cameras along the streets, camera_spacing apart, segment by segment.
   Random layout(StreamSeed(options.seed, kLayoutStream));
@@ -504,8 +510,8 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
     tilts[i] = tilt;
   }
 
-  // Whether camera k sees the point X on a surface with normal n (the
-  // class comment of the header lists the conditions).
+  // Whether camera k sees the point X on a surface with outward normal n
+  // (the conditions are listed in the header's first comment).
   const double max_distance2 = options.max_viewing_distance * options.max_viewing_distance;
   const double min_cos_incidence = std::cos(options.max_incidence_angle_deg * kDegree);
   const double half_width = 0.5 * options.image_width - kImageMargin;

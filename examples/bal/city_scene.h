@@ -52,16 +52,23 @@ namespace bal {
 struct CitySceneOptions {
   // The size knob: the number of observations. The scene has exactly this
   // many, or one more when the last track would otherwise be a single
-  // observation. Between 2 * observations_per_camera (2 cameras) and 10^9.
+  // observation. At most 10^9, and at least 1.5 * observations_per_camera
+  // (2 cameras after rounding).
   int num_observations = 100000;
   // The mean number of observations per point, in [2, 20]. Track lengths are
   // 2 plus a geometric variable (many short tracks, a few long ones, as in
-  // BAL). Where too few cameras see a point, what it cannot take is carried
-  // to the next points, so the mean holds. BAL: Venice-1778 5.03,
-  // Final-961 4.7, Trafalgar-21 3.2, Ladybug-49 4.1.
+  // BAL), at most 64. Where too few cameras see a point, what it cannot take
+  // is carried to the next points, so the mean holds as long as enough
+  // cameras see most points. Measured with the default layout (300 k
+  // observations): within 1 % up to 6.5; 7 gives 6.82, 8 gives 7.41, and
+  // nothing more than about 7.7 (at most 14 cameras see a point; a smaller
+  // camera_spacing or a longer max_viewing_distance allows more). A scene of
+  // a handful of cameras has shorter tracks. BAL:
+  // Venice-1778 5.03, Ladybug-49 4.1, Trafalgar-21 3.2.
   double mean_track_length = 5.0;
   // The number of cameras is num_observations / observations_per_camera,
-  // rounded. BAL: Venice-1778 2813, Trafalgar-21 1736, Ladybug-49 650.
+  // rounded; at least 1. BAL: Venice-1778 2813, Trafalgar-21 1736,
+  // Ladybug-49 650.
   double observations_per_camera = 2800.0;
 
   // City layout, metres. Building heights are uniform in
