@@ -448,20 +448,21 @@ bool CitySceneOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
-                   BalProblem* ground_truth, std::vector<bool>* is_outlier,
-                   std::string* error) {
-  if (!options.IsValid(error)) return false;
-  if (initial == nullptr) {
-    if (error != nullptr) *error = "MakeCityScene: no output problem given";
-    return false;
-  }
-  const int num_cameras = NumCameras(options);
-  const City city(options, StreamSeed(options.seed, kBuildingStream));
+namespace {
 
-  // Cameras along the streets, camera_spacing apart, segment by segment.
+// The cameras as the generator sees them; yaw and tilt are kept so that a
+// camera can be turned (MakePointsAndTracks).
+struct CameraLayout {
+  std::vector<CameraFrame> frames;
+  std::vector<double> yaws;
+  std::vector<double> tilts;
+};
+
+// The cameras along the streets, camera_spacing apart, segment by segment
+// (SegmentsInGrowthOrder), into truth's cameras and the returned layout.
+CameraLayout PlaceCameras(const CitySceneOptions& options, double pitch, BalProblem* truth) {
+  const int num_cameras = truth->num_cameras();
   Random layout(StreamSeed(options.seed, kLayoutStream));
-  const double pitch = city.pitch();
   const int per_segment =
       std::max(1, static_cast<int>(std::lround(pitch / options.camera_spacing)));
   const double spacing = pitch / per_segment;
@@ -470,22 +471,21 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
   // Shift the grid by whole blocks so that the world origin is near the
   // middle of the cameras, as a reconstruction's would be: BAL's t = -R c
   // grows with the distance from the origin.
-  {
-    double sum[2] = {0.0, 0.0};
-    for (const Segment& s : segments) {
-      sum[0] += s.i;
-      sum[1] += s.j;
-    }
-    const int shift[2] = {static_cast<int>(std::lround(sum[0] / segments.size())),
-                          static_cast<int>(std::lround(sum[1] / segments.size()))};
-    for (Segment& s : segments) {
-      s.i -= shift[0];
-      s.j -= shift[1];
-    }
+  double sum[2] = {0.0, 0.0};
+  for (const Segment& s : segments) {
+    sum[0] += s.i;
+    sum[1] += s.j;
   }
-  BalProblem truth(num_cameras, 0);
-  std::vector<CameraFrame> frames(num_cameras);
-  std::vector<double> yaws(num_cameras), tilts(num_cameras);
+  const int shift[2] = {static_cast<int>(std::lround(sum[0] / segments.size())),
+                        static_cast<int>(std::lround(sum[1] / segments.size()))};
+  for (Segment& s : segments) {
+    s.i -= shift[0];
+    s.j -= shift[1];
+  }
+  CameraLayout cameras;
+  cameras.frames.resize(num_cameras);
+  cameras.yaws.resize(num_cameras);
+  cameras.tilts.resize(num_cameras);
   for (int i = 0; i < num_cameras; ++i) {
     const Segment& s = segments[i / per_segment];
     const double along[2] = {s.horizontal ? 1.0 : 0.0, s.horizontal ? 0.0 : 1.0};
@@ -505,75 +505,124 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
     const double tilt = layout.Uniform(0.0, kMaxTilt);
     const double focal =
         options.focal * (1.0 + layout.Uniform(-options.focal_jitter, options.focal_jitter));
-    MakeCamera(c, yaw, tilt, focal, truth.mutable_camera(i), &frames[i]);
-    yaws[i] = yaw;
-    tilts[i] = tilt;
+    MakeCamera(c, yaw, tilt, focal, truth->mutable_camera(i), &cameras.frames[i]);
+    cameras.yaws[i] = yaw;
+    cameras.tilts[i] = tilt;
   }
+  return cameras;
+}
 
-  // Whether camera k sees the point X on a surface with outward normal n
-  // (the conditions are listed in the header's first comment).
-  const double max_distance2 = options.max_viewing_distance * options.max_viewing_distance;
-  const double min_cos_incidence = std::cos(options.max_incidence_angle_deg * kDegree);
-  const double half_width = 0.5 * options.image_width - kImageMargin;
-  const double half_height = 0.5 * options.image_height - kImageMargin;
-  auto sees = [&](int k, const double X[3], const double n[3]) {
-    const CameraFrame& f = frames[k];
+// Whether a camera sees a point X on a surface with outward normal n: within
+// max_viewing_distance, at most max_incidence_angle_deg from the normal, at
+// least kMinDepth in front, its projection inside the image (kImageMargin
+// in), and no building in between.
+class Visibility {
+ public:
+  Visibility(const CitySceneOptions& options, const City& city,
+             const std::vector<CameraFrame>& frames)
+      : city_(city),
+        frames_(frames),
+        max_distance2_(options.max_viewing_distance * options.max_viewing_distance),
+        min_cos_incidence_(std::cos(options.max_incidence_angle_deg * kDegree)),
+        half_width_(0.5 * options.image_width - kImageMargin),
+        half_height_(0.5 * options.image_height - kImageMargin) {}
+
+  bool Sees(int camera, const double X[3], const double n[3]) const {
+    const CameraFrame& f = frames_[camera];
     const double v[3] = {X[0] - f.c[0], X[1] - f.c[1], X[2] - f.c[2]};
     const double distance2 = Dot(v, v);
-    if (distance2 > max_distance2) return false;
-    if (-Dot(v, n) < min_cos_incidence * std::sqrt(distance2)) return false;
+    if (distance2 > max_distance2_) return false;
+    if (-Dot(v, n) < min_cos_incidence_ * std::sqrt(distance2)) return false;
     const double depth = Dot(f.R + 6, v);  // P_z, negative in front
     if (depth > -kMinDepth) return false;
-    if (std::abs(f.focal * Dot(f.R, v) / depth) > half_width) return false;
-    if (std::abs(f.focal * Dot(f.R + 3, v) / depth) > half_height) return false;
-    return !city.Occluded(f.c, X);
-  };
+    if (std::abs(f.focal * Dot(f.R, v) / depth) > half_width_) return false;
+    if (std::abs(f.focal * Dot(f.R + 3, v) / depth) > half_height_) return false;
+    return !city_.Occluded(f.c, X);
+  }
 
-  // Points and tracks.
-  Random tracks(StreamSeed(options.seed, kTrackStream));
-  const CameraGrid grid(frames, options.max_viewing_distance);
-  // Track length 2 + k, k geometric with mean mean_track_length - 2.
-  const double extra_mean = options.mean_track_length - 2.0;
-  const double log_keep = extra_mean > 0.0 ? std::log(extra_mean / (extra_mean + 1.0)) : 0.0;
-  auto draw_track_length = [&]() {
-    if (extra_mean <= 0.0) return 2;
-    const double extra = std::floor(std::log(1.0 - tracks.Uniform()) / log_keep);
+  double half_width() const { return half_width_; }
+  double half_height() const { return half_height_; }
+
+ private:
+  const City& city_;
+  const std::vector<CameraFrame>& frames_;
+  double max_distance2_;
+  double min_cos_incidence_;
+  double half_width_;
+  double half_height_;
+};
+
+// Track length 2 + k, k geometric with mean mean_track_length - 2, at most
+// kMaxTrackLength.
+class TrackLengthDistribution {
+ public:
+  explicit TrackLengthDistribution(double mean)
+      : extra_mean_(mean - 2.0),
+        log_keep_(extra_mean_ > 0.0 ? std::log(extra_mean_ / (extra_mean_ + 1.0)) : 0.0) {}
+
+  int Draw(Random* random) const {
+    if (extra_mean_ <= 0.0) return 2;
+    const double extra = std::floor(std::log(1.0 - random->Uniform()) / log_keep_);
     return static_cast<int>(std::min<double>(kMaxTrackLength, 2.0 + extra));
-  };
+  }
+
+ private:
+  double extra_mean_;
+  double log_keep_;  // log P(k > j + 1 | k > j)
+};
+
+// The points and their exact observations, into truth, until it has
+// options.num_observations observations (or one more). Each point comes
+// from a pixel ray of the next camera in turn (its anchor); the track is the
+// anchor and others drawn uniformly among the cameras that see the point.
+// False, with *error set, if points keep failing to be seen by 2 cameras.
+bool MakePointsAndTracks(const CitySceneOptions& options, const City& city,
+                         CameraLayout* cameras, BalProblem* truth, std::string* error) {
+  const int num_cameras = truth->num_cameras();
+  std::vector<CameraFrame>& frames = cameras->frames;
+  const Visibility visibility(options, city, frames);
+  const CameraGrid grid(frames, options.max_viewing_distance);
+  const TrackLengthDistribution track_length(options.mean_track_length);
+  Random tracks(StreamSeed(options.seed, kTrackStream));
+
   const long long target = options.num_observations;
-  truth.ReserveObservations(static_cast<int>(target + 1));
-  truth.mutable_points()->reserve(
+  truth->ReserveObservations(static_cast<int>(target + 1));
+  truth->mutable_points()->reserve(
       3 * static_cast<size_t>(1.02 * target / options.mean_track_length + 64));
   std::vector<int> visible, best;
   std::vector<int> observations_of(num_cameras, 0), anchor_failures(num_cameras, 0);
-  int carry = 0;          // observations earlier points could not take
+  int carry = 0;  // observations earlier points could not take
   int next_anchor = 0;
   long long failures_in_a_row = 0;
   const long long max_failures_in_a_row = 100LL * num_cameras + 1000;
-  while (truth.num_observations() < target) {
+  while (truth->num_observations() < target) {
     const int anchor = next_anchor;
     next_anchor = (next_anchor + 1) % num_cameras;
-    const long long remaining = target - truth.num_observations();
+    const long long remaining = target - truth->num_observations();
     const int wanted = static_cast<int>(std::min<long long>(
-        std::min(kMaxTrackLength, draw_track_length() + carry), std::max(2LL, remaining)));
+        std::min(kMaxTrackLength, track_length.Draw(&tracks) + carry),
+        std::max(2LL, remaining)));
     const CameraFrame& a = frames[anchor];
+    // The point of the pixel ray, among kRayAttempts, that most cameras see.
     best.clear();
     double best_X[3] = {0.0, 0.0, 0.0};
     for (int attempt = 0; attempt < kRayAttempts && static_cast<int>(best.size()) < wanted;
          ++attempt) {
       // The ray of a random pixel: camera-frame direction (x/f, y/f, -1).
-      const double px = tracks.Uniform(-half_width, half_width) / a.focal;
-      const double py = tracks.Uniform(-half_height, half_height) / a.focal;
+      const double px = tracks.Uniform(-visibility.half_width(), visibility.half_width()) /
+                        a.focal;
+      const double py = tracks.Uniform(-visibility.half_height(), visibility.half_height()) /
+                        a.focal;
       double d[3];
       for (int k = 0; k < 3; ++k) d[k] = a.R[k] * px + a.R[3 + k] * py - a.R[6 + k];
       Normalize(d);
       double t = 0.0, normal[3];
       if (!city.CastRay(a.c, d, options.max_viewing_distance, &t, normal)) continue;
       const double X[3] = {a.c[0] + t * d[0], a.c[1] + t * d[1], a.c[2] + t * d[2]};
-      if (!sees(anchor, X, normal)) continue;
+      if (!visibility.Sees(anchor, X, normal)) continue;
       visible.clear();
       grid.ForCamerasNear(X, [&](int k) {
-        if (sees(k, X, normal)) visible.push_back(k);
+        if (visibility.Sees(k, X, normal)) visible.push_back(k);
       });
       if (visible.size() > best.size()) {
         best.swap(visible);
@@ -581,13 +630,13 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
       }
     }
     if (best.size() < 2) {
-      // A camera that sees nothing another camera sees (e.g. the last one,
-      // looking down a street without cameras) is turned by 90 degrees
-      // after every kTurnAfter failures, as long as no observation uses it.
+      // A camera that sees nothing another camera sees is turned by 90
+      // degrees after every kTurnAfter failures, as long as no observation
+      // uses it.
       if (observations_of[anchor] == 0 && ++anchor_failures[anchor] % kTurnAfter == 0) {
-        yaws[anchor] += 0.5 * kPi;
-        MakeCamera(frames[anchor].c, yaws[anchor], tilts[anchor], frames[anchor].focal,
-                   truth.mutable_camera(anchor), &frames[anchor]);
+        cameras->yaws[anchor] += 0.5 * kPi;
+        MakeCamera(frames[anchor].c, cameras->yaws[anchor], cameras->tilts[anchor],
+                   frames[anchor].focal, truth->mutable_camera(anchor), &frames[anchor]);
       }
       if (++failures_in_a_row > max_failures_in_a_row) {
         if (error != nullptr) {
@@ -608,30 +657,34 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
       std::swap(best[k], best[k + tracks.UniformInt(static_cast<int>(best.size()) - k)]);
     }
     std::sort(best.begin(), best.begin() + length);
-    const int point = truth.num_points();
-    truth.mutable_points()->insert(truth.mutable_points()->end(), best_X, best_X + 3);
+    const int point = truth->num_points();
+    truth->mutable_points()->insert(truth->mutable_points()->end(), best_X, best_X + 3);
     for (int k = 0; k < length; ++k) {
       double projection[2];
-      CHECK(BalReprojectionError::Residual(truth.camera(best[k]), truth.point(point), 0.0, 0.0,
-                                           projection));
-      truth.AddObservation(best[k], point, projection[0], projection[1]);
+      CHECK(BalReprojectionError::Residual(truth->camera(best[k]), truth->point(point), 0.0,
+                                           0.0, projection));
+      truth->AddObservation(best[k], point, projection[0], projection[1]);
       ++observations_of[best[k]];
     }
   }
+  return true;
+}
 
-  // Outliers (selection sampling: exactly the rounded count, uniformly, in
-  // one pass) and pixel noise.
+// Outliers (selection sampling: exactly the rounded count, uniformly, in one
+// pass) and pixel noise on truth's exact observations.
+void AddNoiseAndOutliers(const CitySceneOptions& options, BalProblem* truth,
+                         std::vector<bool>* outlier) {
   Random noise(StreamSeed(options.seed, kNoiseStream));
-  const int num_observations = truth.num_observations();
+  const int num_observations = truth->num_observations();
   long long outliers_left = std::min<long long>(
       num_observations, std::llround(options.outlier_fraction * num_observations));
-  std::vector<bool> outlier(num_observations, false);
+  outlier->assign(num_observations, false);
   const double min_offset2 = options.min_outlier_offset * options.min_outlier_offset;
   for (int k = 0; k < num_observations; ++k) {
-    double* xy = truth.mutable_observation(k);
+    double* xy = truth->mutable_observation(k);
     if (noise.Uniform() * (num_observations - k) < outliers_left) {
       --outliers_left;
-      outlier[k] = true;
+      (*outlier)[k] = true;
       double dx = 0.0, dy = 0.0;
       do {
         dx = noise.Uniform(-options.outlier_magnitude, options.outlier_magnitude);
@@ -646,15 +699,17 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
       xy[1] += options.pixel_noise * noise.Normal();
     }
   }
+}
 
-  if (ground_truth != nullptr) *ground_truth = truth;
-  // The initial guess: perturbed cameras and points, in place.
+// The initial guess, in place: each rotation turns about the camera centre
+// and the centre moves (perturbing BAL's t = -R c instead would move the
+// centre by the rotation times the distance from the world origin); the
+// points move.
+void PerturbInitialGuess(const CitySceneOptions& options,
+                         const std::vector<CameraFrame>& frames, BalProblem* problem) {
   Random perturbation(StreamSeed(options.seed, kPerturbationStream));
-  // The rotation turns about the camera centre and the centre moves: BAL's
-  // t = -R c would move the centre by the rotation times the distance from
-  // the world origin.
-  for (int i = 0; i < num_cameras; ++i) {
-    double* camera = truth.mutable_camera(i);
+  for (int i = 0; i < problem->num_cameras(); ++i) {
+    double* camera = problem->mutable_camera(i);
     const double delta[3] = {options.camera_rotation_perturbation * perturbation.Normal(),
                              options.camera_rotation_perturbation * perturbation.Normal(),
                              options.camera_rotation_perturbation * perturbation.Normal()};
@@ -667,9 +722,29 @@ bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
     ceres::AngleAxisRotatePoint(camera, c, Rc);
     for (int k = 0; k < 3; ++k) camera[3 + k] = -Rc[k];
   }
-  for (double& v : *truth.mutable_points()) {
+  for (double& v : *problem->mutable_points()) {
     v += options.point_perturbation * perturbation.Normal();
   }
+}
+
+}  // namespace
+
+bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
+                   BalProblem* ground_truth, std::vector<bool>* is_outlier,
+                   std::string* error) {
+  if (!options.IsValid(error)) return false;
+  if (initial == nullptr) {
+    if (error != nullptr) *error = "MakeCityScene: no output problem given";
+    return false;
+  }
+  const City city(options, StreamSeed(options.seed, kBuildingStream));
+  BalProblem truth(NumCameras(options), 0);
+  CameraLayout cameras = PlaceCameras(options, city.pitch(), &truth);
+  if (!MakePointsAndTracks(options, city, &cameras, &truth, error)) return false;
+  std::vector<bool> outlier;
+  AddNoiseAndOutliers(options, &truth, &outlier);
+  if (ground_truth != nullptr) *ground_truth = truth;
+  PerturbInitialGuess(options, cameras.frames, &truth);
   *initial = std::move(truth);
   if (is_outlier != nullptr) *is_outlier = std::move(outlier);
   return true;
