@@ -5,9 +5,10 @@
 //
 // Why: the BAL files at hand have 20-50 cameras and 30-60 k observations,
 // while the families that matter for large scale (Venice, Final) have
-// thousands of cameras, a million points and millions of observations with
-// short tracks (mean 4-6 observations per point). This generator makes
-// scenes of that kind at any size from one knob, num_observations.
+// thousands of cameras, a million points and millions of observations, with
+// short tracks (Venice-1778: 1778 cameras, 994 k points, 5.0 M
+// observations, 5.0 per point). This generator makes scenes of that kind at
+// any size from one knob, num_observations.
 //
 // The city (metres; x east, y north, z up, ground at z = 0) is an unbounded
 // grid of square building blocks of side block_size separated by streets of
@@ -17,14 +18,14 @@
 // along the street, slightly upwards. The streets are filled block by block
 // in growing squares from one corner, so the scene is one connected piece
 // at every size (then the grid is moved by whole blocks to put the world
-// origin near the middle of the cameras). A camera that shares no view with
-// another one (the last of a street) is turned until it does. Each point is made by casting the ray of a random pixel of
-// one camera (every camera in turn) into the city: it is where the ray first
-// hits a facade or the ground. Its track is that camera and others, drawn at
-// random among the cameras that really see the point: within
-// max_viewing_distance, in front (depth >= 1 m), inside the image, facing the
-// surface at no more than max_incidence_angle_deg from its normal, and with
-// no building in between.
+// origin near the middle of the cameras). Each point is made by casting the
+// ray of a random pixel of one camera (every camera in turn) into the city:
+// it is where the ray first hits a facade or the ground. Its track is that
+// camera and others, drawn at random among the cameras that really see the
+// point: within max_viewing_distance, in front (depth >= 1 m), inside the
+// image, facing the surface at no more than max_incidence_angle_deg from its
+// normal, and with no building in between. A camera that shares no view
+// with another one is turned until it does.
 //
 // The cameras are BAL cameras (camera_models.h) with k1 = k2 = 0, so the bal
 // and ssba camera models agree on them, and every tool of the project reads
@@ -135,7 +136,9 @@ struct CitySceneOptions {
 // same observations; if is_outlier is not null, (*is_outlier)[k] tells
 // whether observation k is a gross outlier. Observations are ordered by
 // point and, within a track, by camera, as in the BAL files. Deterministic
-// for given options on every platform (examples/random.h). Returns false,
+// for given options (examples/random.h: std::mt19937 with the distributions
+// written out), so on every platform up to the last bits of the C
+// library's sin, cos, log and atan2, as for every generated scene here. Returns false,
 // with *error set and the outputs untouched, if !options.IsValid(error).
 bool MakeCityScene(const CitySceneOptions& options, BalProblem* initial,
                    BalProblem* ground_truth, std::vector<bool>* is_outlier,
