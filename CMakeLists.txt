@@ -36,6 +36,7 @@ include(cmake/Sanitizers.cmake)
 add_library(ceres_asker
   ceres_asker/internal/asker_minimizer.cc
   ceres_asker/internal/baseline_minimizers.cc
+  ceres_asker/internal/conjugate_gradients.cc
   ceres_asker/internal/drop_in.cc
   ceres_asker/internal/filter.cc
   ceres_asker/internal/half_quadratic.cc
@@ -43,6 +44,7 @@ add_library(ceres_asker
   ceres_asker/internal/mhq_minimizer.cc
   ceres_asker/internal/minimizer.cc
   ceres_asker/internal/normal_equations_solver.cc
+  ceres_asker/internal/normal_equations_iterative.cc
   ceres_asker/internal/options.cc
   ceres_asker/internal/problem_data.cc
   ceres_asker/internal/restoration.cc

@@ -46,6 +46,10 @@ struct IterationRecord {
   int filter_size = 0;
   /// Linear solves that failed within this iteration (each raised λ).
   int linear_solver_failures = 0;
+  /// Iterations of the linear solver in this iteration's solves, as Ceres
+  /// counts them: conjugate gradients' for an inexact step (ITERATIVE_SCHUR,
+  /// CGNR), 1 per direct solve.
+  int linear_solver_iterations = 0;
   /// GNC / LM-MOO level (0 is the original kernel), −1 for the others.
   int level = -1;
   double iteration_time_in_seconds = 0.0;
@@ -109,6 +113,9 @@ struct Summary {
   int num_residual_evaluations = 0;
   int num_jacobian_evaluations = 0;
   int num_linear_solves = 0;
+  /// Linear-solver iterations of all those solves (see
+  /// IterationRecord::linear_solver_iterations).
+  int num_linear_solver_iterations = 0;
   /// ASKER: the iteration after which every s_i was 0 for good (the
   /// graduation's end: h ≤ constraint_tolerance, a stationary graduation,
   /// or the final IRLS iterations); 0 if no block is robust, −1 if the

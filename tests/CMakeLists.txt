@@ -21,6 +21,8 @@ function(ceres_asker_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+ceres_asker_add_test(bounds_test bounds_test.cc)
+ceres_asker_add_test(conjugate_gradients_test conjugate_gradients_test.cc)
 ceres_asker_add_test(filter_test filter_test.cc)
 ceres_asker_add_test(options_test options_test.cc)
 ceres_asker_add_test(smooth_truncated_loss_test smooth_truncated_loss_test.cc)

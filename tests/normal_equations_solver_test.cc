@@ -450,8 +450,12 @@ struct Structure {
 // solves) and compares δ and max |g| with the dense reference. *worst_out
 // receives the largest relative error of δ; it is left at its value if a
 // check stops the comparison early.
+// With iterative, the solvers use conjugate gradients, solved to round-off.
 void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& structures,
-                      const std::string& what, double* worst_out) {
+                      const std::string& what, double* worst_out,
+                      const NormalEquationsSolver::IterativeOptions* iterative = nullptr) {
+  // CG's residual rule bounds the relative error by cond(S) · 1e-13.
+  const double tolerance = iterative == nullptr ? 1e-9 : 1e-6;
   const double kDamping[][2] = {{1e-3, 0.0}, {1.0, 0.0}, {1e-3, 1e-2}, {1.0, 1e-2}};
   double worst = 0.0;
   for (int threads : {1, 2}) {
@@ -466,8 +470,9 @@ void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& str
     for (const auto& models : model_sets) systems.push_back(AssembleDense(problem, data, models));
     for (const Structure& st : structures) {
       SCOPED_TRACE(what + ", " + st.name + ", threads " + std::to_string(threads));
-      NormalEquationsSolver solver(data, st.eliminate, st.ordering.get());
+      NormalEquationsSolver solver(data, st.eliminate, st.ordering.get(), iterative);
       ASSERT_TRUE(solver.ok()) << solver.error();
+      EXPECT_EQ(solver.iterative(), iterative != nullptr);
       if (st.expected_eliminated >= 0) {
         EXPECT_EQ(solver.num_eliminated_blocks(), st.expected_eliminated);
       }
@@ -486,7 +491,14 @@ void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& str
           ASSERT_TRUE(got.delta.allFinite());
           const double error_norm = (got.delta - expected).norm() / expected.norm();
           worst = std::max(worst, error_norm);
-          EXPECT_LT(error_norm, 1e-9) << "|delta| " << expected.norm();
+          EXPECT_LT(error_norm, tolerance) << "|delta| " << expected.norm();
+          if (iterative != nullptr) {
+            EXPECT_GE(solver.last_linear_solver_iterations(), 1);
+            EXPECT_LE(solver.last_linear_solver_iterations(),
+                      iterative->max_num_iterations);
+          } else {
+            EXPECT_EQ(solver.last_linear_solver_iterations(), 1);
+          }
           const double g_max = systems[m].g.cwiseAbs().maxCoeff();
           EXPECT_NEAR(got.gradient_max_norm, g_max, 1e-12 * g_max);
         }
@@ -499,7 +511,7 @@ void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& str
       EXPECT_EQ(0, std::memcmp(a.delta.data(), b.delta.data(),
                                sizeof(double) * a.delta.size()));
       EXPECT_LT((a.delta - DenseStep(systems[0], 1e-3, 0.0)).norm(),
-                1e-9 * a.delta.norm());
+                tolerance * a.delta.norm());
     }
   }
   std::printf("[ %s ] worst relative |delta - dense| = %.3g\n", what.c_str(), worst);
@@ -507,7 +519,8 @@ void CompareWithDense(ceres::Problem* problem, const std::vector<Structure>& str
 }
 
 template <int N>
-void CompareBaLike(bool extras, double* worst) {
+void CompareBaLike(bool extras, double* worst,
+                   const NormalEquationsSolver::IterativeOptions* iterative = nullptr) {
   BaLike<N> ba(extras);
   std::vector<Structure> structures = {
       {"no elimination", false, nullptr, 0},
@@ -521,7 +534,9 @@ void CompareBaLike(bool extras, double* worst) {
         {"ordering {cameras}, {points}", true, ba.Ordering(false), BaLike<N>::kCameras});
   }
   CompareWithDense(&ba.problem, structures,
-                   "BA-like N=" + std::to_string(N) + (extras ? " with extras" : ""), worst);
+                   "BA-like N=" + std::to_string(N) + (extras ? " with extras" : "") +
+                       (iterative != nullptr ? " (conjugate gradients)" : ""),
+                   worst, iterative);
 }
 
 TEST(NormalEquationsSolver, MatchesDenseSolveOnBundleAdjustmentWithSixDimCameras) {
@@ -570,6 +585,73 @@ TEST(NormalEquationsSolver, MatchesDenseSolveOnMixedStructureWithManifolds) {
   double worst = 1.0;
   CompareWithDense(&mx.problem, structures, "mixed", &worst);
   EXPECT_LT(worst, 1e-9);
+}
+
+// Conjugate gradients solved to round-off (the residual rule; no cap that
+// could stop them first) give the direct step, with each preconditioner.
+NormalEquationsSolver::IterativeOptions ToRoundOff(ceres::PreconditionerType preconditioner) {
+  NormalEquationsSolver::IterativeOptions o;
+  o.preconditioner = preconditioner;
+  o.eta = 0.0;  // the quadratic-model rule never stops them
+  o.r_tolerance = 1e-13;
+  o.max_num_iterations = 5000;
+  return o;
+}
+
+class IterativeSteps : public ::testing::TestWithParam<ceres::PreconditionerType> {};
+
+TEST_P(IterativeSteps, MatchDenseSolveOnBundleAdjustment) {
+  const auto iterative = ToRoundOff(GetParam());
+  double worst = 1.0;
+  CompareBaLike<6>(false, &worst, &iterative);
+  EXPECT_LT(worst, 1e-6);
+  worst = 1.0;
+  CompareBaLike<9>(true, &worst, &iterative);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST_P(IterativeSteps, MatchDenseSolveOnMixedStructureWithManifolds) {
+  const auto iterative = ToRoundOff(GetParam());
+  Mixed mx;
+  std::vector<double*> points;
+  for (int j = 0; j < Mixed::kPoints; ++j) points.push_back(mx.point(j));
+  const std::vector<Structure> structures = {
+      {"no elimination (CGNR)", false, nullptr, 0},
+      {"automatic", true, nullptr, Mixed::kPoints + 1},
+      {"ordering {Q}", true, mx.Ordering({mx.q}), 1},
+  };
+  double worst = 1.0;
+  CompareWithDense(&mx.problem, structures, "mixed (conjugate gradients)", &worst, &iterative);
+  EXPECT_LT(worst, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Preconditioners, IterativeSteps,
+                         ::testing::Values(ceres::IDENTITY, ceres::JACOBI,
+                                           ceres::SCHUR_JACOBI),
+                         [](const auto& info) {
+                           return std::string(
+                               ceres::PreconditionerTypeToString(info.param));
+                         });
+
+// The preconditioner matters: with SCHUR_JACOBI on bundle adjustment the
+// same accuracy takes fewer iterations than without one.
+TEST(NormalEquationsSolver, SchurJacobiNeedsFewerIterationsThanIdentity) {
+  BaLike<9> ba(false);
+  ProblemData data(ba.problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  std::mt19937 rng(3);
+  const auto models = RandomModels(static_cast<int>(data.residual_blocks().size()), &rng);
+  int iterations[2] = {0, 0};
+  int k = 0;
+  for (ceres::PreconditionerType p : {ceres::IDENTITY, ceres::SCHUR_JACOBI}) {
+    const auto options = ToRoundOff(p);
+    NormalEquationsSolver solver(data, true, nullptr, &options);
+    const NativeStep step = SolveNative(&solver, data, models, 1e-6, 0.0);
+    ASSERT_TRUE(step.ok) << step.message;
+    iterations[k++] = solver.last_linear_solver_iterations();
+  }
+  EXPECT_LT(iterations[1], iterations[0]);
 }
 
 // The reference's Jacobian really is ProblemData's (J P) in its column
@@ -808,6 +890,11 @@ struct SceneRun {
   Summary summary;
   std::vector<double> costs;                // per iteration
   std::vector<std::vector<double>> states;  // cameras and points, per iteration
+  struct Bound {
+    int index;  // into a state
+    double lower, upper;
+  };
+  std::vector<Bound> bounds;
 };
 
 // Records the iterate (every camera and point) after each iteration.
@@ -838,6 +925,12 @@ struct SceneSetup {
   bool points_first_ordering = true;
   bool bad_ordering = false;  // a camera in the first group with the points
   bool bound = false;         // a lower bound on one point coordinate
+  // Bounds at the start's values on a few coordinates of points and
+  // cameras, on the side the solution lies: the projection acts.
+  bool active_bounds = false;
+  ceres::PreconditionerType preconditioner = ceres::JACOBI;
+  double eta = 1e-1;
+  int max_linear_solver_iterations = 500;
   // Camera 0 and point 0 held constant: no gauge freedom left, so the
   // steps are well conditioned and native and Ceres agree to round-off.
   // With the 7-dof gauge of bundle adjustment and λ down to 1e-8 the Schur
@@ -873,6 +966,19 @@ SceneRun RunScene(Method method, StepLinearSolver step_solver, const SceneSetup&
   ceres::Problem problem(po);
   bal::BuildProblem(setup.camera_model, &bal, &loss, &problem);
   if (setup.bound) problem.SetParameterLowerBound(bal.mutable_point(1), 0, -100.0);
+  if (setup.active_bounds) {
+    bal::BalProblem truth;
+    bal::MakeSyntheticScene(scene, &truth);
+    auto bound = [&](double* x, const double* t, int k) {
+      if (t[k] > x[k]) {
+        problem.SetParameterUpperBound(x, k, x[k]);
+      } else {
+        problem.SetParameterLowerBound(x, k, x[k]);
+      }
+    };
+    for (int j = 1; j < 6; ++j) bound(bal.mutable_point(j), truth.point(j), j % 3);
+    bound(bal.mutable_camera(2), truth.camera(2), 4);
+  }
   if (setup.fix_gauge) {
     problem.SetParameterBlockConstant(bal.mutable_camera(0));
     problem.SetParameterBlockConstant(bal.mutable_point(0));
@@ -893,6 +999,9 @@ SceneRun RunScene(Method method, StepLinearSolver step_solver, const SceneSetup&
   options.initial_weight_floor = 0.0;
   options.solver_options.linear_solver_type = setup.linear_solver;
   options.solver_options.num_threads = setup.num_threads;
+  options.solver_options.preconditioner_type = setup.preconditioner;
+  options.solver_options.eta = setup.eta;
+  options.solver_options.max_linear_solver_iterations = setup.max_linear_solver_iterations;
   if (setup.points_first_ordering || setup.bad_ordering) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (int j = 0; j < bal.num_points(); ++j) {
@@ -905,6 +1014,18 @@ SceneRun RunScene(Method method, StepLinearSolver step_solver, const SceneSetup&
     options.solver_options.linear_solver_ordering = ordering;
   }
   SceneRun run;
+  // The finite bounds, by StateRecorder's coordinate.
+  for (int i = 0; i < bal.num_cameras() + bal.num_points(); ++i) {
+    const bool camera = i < bal.num_cameras();
+    double* x = camera ? bal.mutable_camera(i) : bal.mutable_point(i - bal.num_cameras());
+    const int base = camera ? 9 * i : 9 * bal.num_cameras() + 3 * (i - bal.num_cameras());
+    const int size = problem.HasParameterBlock(x) ? problem.ParameterBlockSize(x) : 0;
+    for (int k = 0; k < size; ++k) {
+      const double lo = problem.GetParameterLowerBound(x, k);
+      const double hi = problem.GetParameterUpperBound(x, k);
+      if (lo > -1e300 || hi < 1e300) run.bounds.push_back({base + k, lo, hi});
+    }
+  }
   StateRecorder recorder(&bal, &run.states);
   options.callbacks.push_back(&recorder);
   Solve(options, &problem, &run.summary);
@@ -1075,13 +1196,14 @@ StepLinearSolver UsedFor(SceneSetup setup, StepLinearSolver asked = StepLinearSo
 TEST(NativeStepLinearSolver, FallsBackToCeresWhereItDoesNotApply) {
   {
     SceneSetup s;
-    s.bound = true;
-    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "a bound";
+    s.linear_solver = ceres::DENSE_QR;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "DENSE_QR";
   }
-  for (ceres::LinearSolverType type : {ceres::ITERATIVE_SCHUR, ceres::DENSE_QR, ceres::CGNR}) {
+  for (ceres::PreconditionerType p : {ceres::CLUSTER_JACOBI, ceres::CLUSTER_TRIDIAGONAL}) {
     SceneSetup s;
-    s.linear_solver = type;
-    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << ceres::LinearSolverTypeToString(type);
+    s.linear_solver = ceres::ITERATIVE_SCHUR;
+    s.preconditioner = p;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << ceres::PreconditionerTypeToString(p);
   }
   {
     SceneSetup s;
@@ -1096,11 +1218,102 @@ TEST(NativeStepLinearSolver, FallsBackToCeresWhereItDoesNotApply) {
   EXPECT_EQ(UsedFor(SceneSetup{}, StepLinearSolver::kCeres), StepLinearSolver::kCeres);
   for (ceres::LinearSolverType type : {ceres::SPARSE_SCHUR, ceres::DENSE_SCHUR,
                                        ceres::SPARSE_NORMAL_CHOLESKY,
-                                       ceres::DENSE_NORMAL_CHOLESKY}) {
+                                       ceres::DENSE_NORMAL_CHOLESKY, ceres::ITERATIVE_SCHUR,
+                                       ceres::CGNR}) {
     SceneSetup s;
     s.linear_solver = type;
     EXPECT_EQ(UsedFor(s), StepLinearSolver::kNative) << ceres::LinearSolverTypeToString(type);
   }
+  for (ceres::PreconditionerType p : {ceres::IDENTITY, ceres::JACOBI, ceres::SCHUR_JACOBI}) {
+    SceneSetup s;
+    s.linear_solver = ceres::ITERATIVE_SCHUR;
+    s.preconditioner = p;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kNative) << ceres::PreconditionerTypeToString(p);
+  }
+  {
+    SceneSetup s;
+    s.bound = true;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kNative) << "a bound";
+  }
+}
+
+// ITERATIVE_SCHUR and CGNR: the native conjugate gradients and Ceres' run
+// the same iterations on the same system with the same termination rule,
+// so the inexact steps agree as far as round-off lets the rule stop both
+// at the same iteration; with a tight eta both are nearly exact.
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForIterativeSchur) {
+  for (ceres::PreconditionerType p : {ceres::JACOBI, ceres::SCHUR_JACOBI}) {
+    SCOPED_TRACE(ceres::PreconditionerTypeToString(p));
+    SceneSetup s;
+    s.linear_solver = ceres::ITERATIVE_SCHUR;
+    s.preconditioner = p;
+    s.eta = 1e-10;
+    s.iterations = 12;
+    EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, 1e-7, 1e-5));
+    EXPECT_TRUE(NativeAgreesWithCeres(Method::kIrls, s, 1e-7, 1e-5));
+  }
+}
+
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForCgnr) {
+  SceneSetup s;
+  s.linear_solver = ceres::CGNR;
+  s.points_first_ordering = false;
+  s.eta = 1e-12;
+  s.iterations = 12;
+  s.max_linear_solver_iterations = 2000;
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, 1e-6, 1e-4));
+}
+
+// With Ceres' default eta (0.1) the steps are inexact, and the filter must
+// still accept, restore and end where the exact steps end.
+TEST(NativeStepLinearSolver, InexactStepsEndWhereExactStepsEnd) {
+  SceneSetup exact;
+  exact.iterations = 40;
+  SceneSetup inexact = exact;
+  inexact.linear_solver = ceres::ITERATIVE_SCHUR;
+  inexact.preconditioner = ceres::SCHUR_JACOBI;
+  const SceneRun a = RunScene(Method::kAsker, StepLinearSolver::kNative, exact);
+  const SceneRun b = RunScene(Method::kAsker, StepLinearSolver::kNative, inexact);
+  EXPECT_EQ(b.summary.step_linear_solver_used, StepLinearSolver::kNative);
+  EXPECT_GT(b.summary.num_cooperative_steps, 0);
+  EXPECT_GT(b.summary.num_linear_solver_iterations, b.summary.num_linear_solves);
+  EXPECT_EQ(a.summary.num_linear_solver_iterations, a.summary.num_linear_solves);
+  EXPECT_LT(b.summary.final_cost, 0.5 * b.summary.initial_cost);
+  EXPECT_NEAR(b.summary.final_cost, a.summary.final_cost, 1e-3 * a.summary.final_cost);
+  EXPECT_EQ(b.summary.final_h, 0.0);
+}
+
+// Bounds on the native path: the trial projected onto the box as Ceres'
+// ParameterBlock::Plus projects it, so the iterates are Ceres' (shadow
+// problem with the same bounds), and every iterate is feasible.
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsWithActiveBounds) {
+  SceneSetup s;
+  s.active_bounds = true;
+  // Measured: costs 6e-11 (ASKER), 3.3e-10 (IRLS); iterates ≤ 5.3e-10.
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, 1e-8, kFixedStateTolerance));
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kIrls, s, 1e-8, kFixedStateTolerance));
+  SceneSetup free = s;
+  free.active_bounds = false;
+  const SceneRun bounded = RunScene(Method::kAsker, StepLinearSolver::kNative, s);
+  const SceneRun unbounded = RunScene(Method::kAsker, StepLinearSolver::kNative, free);
+  EXPECT_EQ(bounded.summary.step_linear_solver_used, StepLinearSolver::kNative);
+  // The bounds change the path (they are active) …
+  EXPECT_NE(bounded.summary.final_cost, unbounded.summary.final_cost);
+  // … hold at every iterate, and some are active at the end.
+  ASSERT_EQ(bounded.bounds.size(), 6u);
+  ASSERT_FALSE(bounded.states.empty());
+  int active = 0;
+  for (const std::vector<double>& state : bounded.states) {
+    for (const SceneRun::Bound& b : bounded.bounds) {
+      EXPECT_GE(state[b.index], b.lower);
+      EXPECT_LE(state[b.index], b.upper);
+    }
+  }
+  for (const SceneRun::Bound& b : bounded.bounds) {
+    const double x = bounded.states.back()[b.index];
+    active += x == b.lower || x == b.upper ? 1 : 0;
+  }
+  EXPECT_GE(active, 1);
 }
 
 // ---------------------------------------------------------------------------

@@ -43,7 +43,7 @@ ceres::IterationSummary ToIterationSummary(const IterationRecord& r,
   s.trust_region_radius = r.lambda > 0.0 ? 1.0 / r.lambda : 0.0;
   s.iteration_time_in_seconds = r.iteration_time_in_seconds;
   s.cumulative_time_in_seconds = r.cumulative_time_in_seconds;
-  s.linear_solver_iterations = r.iteration > 0 ? 1 : 0;
+  s.linear_solver_iterations = r.linear_solver_iterations;
   return s;
 }
 

@@ -148,6 +148,9 @@ bool Minimizer::ComputeStepRaisingLambda(
   while (true) {
     if (prepare) prepare(*lambda);
     const StepStatus status = ComputeStep(*lambda, &message);
+    const int linear_iterations = step_solver_.last_linear_solver_iterations();
+    record->linear_solver_iterations += linear_iterations;
+    summary_->num_linear_solver_iterations += linear_iterations;
     if (status == StepStatus::kSuccess) return true;
     if (status == StepStatus::kUnsolvable) {
       SetTermination(ceres::FAILURE,

@@ -1,4 +1,5 @@
 #include "ceres_asker/internal/normal_equations_solver.h"
+#include "ceres_asker/internal/normal_equations_scratch.h"
 
 #include <omp.h>
 
@@ -44,76 +45,16 @@ struct NormalEquationsSolver::Cholmod {
   }
 };
 
-struct NormalEquationsSolver::ThreadScratch {
-  // Ã of the current residual block (p × columns, row-major), ẽ, and its
-  // ambient Jacobian before the Plus-Jacobian of a manifold block.
-  std::vector<double> a, e, ambient;
-  // Per parameter slot of the current block: first column in a (−1 if the
-  // slot has no tangent columns) and width.
-  std::vector<int> slot_column, slot_width;
-  int columns = 0;
-  // The current eliminated block's couplings C_x = Σ A_eᵀ A_x and
-  // V_x = E⁻¹ C_x, and a work area for the inversion.
-  std::vector<double> couplings, w, inverse;
-  // The back-substitution's Σ_x A_x δ_x of one residual block.
-  std::vector<double> step;
-  // The reduced system's accumulators: values (null = CHOLMOD's own array,
-  // for thread 0), gradient, column norms and the Schur correction of the
-  // right-hand side.
-  std::vector<double> own_values;
-  double* values = nullptr;
-  std::vector<double> gradient, column_norms, schur_rhs;
-  double gradient_max = 0.0;
-  int failed_block = -1;
-};
-
-namespace {
-
-// In-place Cholesky of the n × n row-major symmetric matrix m (the lower
-// triangle receives L), then m ← m⁻¹ (full). False if not positive
-// definite.
-template <int kN>
-bool InvertPositiveDefinite(double* m, int runtime_n, double* work) {
-  const int n = kN > 0 ? kN : runtime_n;
-  for (int j = 0; j < n; ++j) {
-    double d = m[j * n + j];
-    for (int k = 0; k < j; ++k) d -= m[j * n + k] * m[j * n + k];
-    if (!(d > 0.0)) return false;
-    const double l = std::sqrt(d);
-    m[j * n + j] = l;
-    for (int i = j + 1; i < n; ++i) {
-      double s = m[i * n + j];
-      for (int k = 0; k < j; ++k) s -= m[i * n + k] * m[j * n + k];
-      m[i * n + j] = s / l;
-    }
-  }
-  // work ← L⁻¹ (lower), then m ← L⁻ᵀ L⁻¹.
-  std::fill(work, work + n * n, 0.0);
-  for (int c = 0; c < n; ++c) {
-    work[c * n + c] = 1.0 / m[c * n + c];
-    for (int i = c + 1; i < n; ++i) {
-      double s = 0.0;
-      for (int k = c; k < i; ++k) s -= m[i * n + k] * work[k * n + c];
-      work[i * n + c] = s / m[i * n + i];
-    }
-  }
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double s = 0.0;
-      for (int k = i; k < n; ++k) s += work[k * n + i] * work[k * n + j];
-      m[i * n + j] = s;
-      m[j * n + i] = s;
-    }
-  }
-  return true;
-}
-
-}  // namespace
-
 NormalEquationsSolver::NormalEquationsSolver(
     const ProblemData& data, bool eliminate,
-    const ceres::ParameterBlockOrdering* ordering)
+    const ceres::ParameterBlockOrdering* ordering,
+    const IterativeOptions* iterative)
     : data_(data), num_threads_(std::max(1, data.num_threads())) {
+  if (iterative != nullptr) {
+    iterative_ = true;
+    iterative_options_ = *iterative;
+    diagonal_schur_correction_ = iterative->preconditioner == ceres::SCHUR_JACOBI;
+  }
   BuildStructure(eliminate, ordering);
 }
 
@@ -289,7 +230,8 @@ void NormalEquationsSolver::BuildStructure(
     const auto it = std::lower_bound(rows.begin(), rows.end(), a);
     if (it == rows.end() || *it != a) rows.insert(it, a);
   };
-  for (int i = 0; i < num_blocks; ++i) {
+  // The iterative path keeps only the diagonal blocks.
+  for (int i = 0; i < num_blocks && !iterative_; ++i) {
     const ResidualBlock& b = blocks[i];
     for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
       if (role_[b.parameter_blocks[x]] != kReduced) continue;
@@ -299,7 +241,7 @@ void NormalEquationsSolver::BuildStructure(
       }
     }
   }
-  for (int e = 0; e < num_e; ++e) {
+  for (int e = 0; e < num_e && !iterative_; ++e) {
     for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
       for (int y = x + 1; y < chunk_start_[e + 1]; ++y) add_pair(chunk_[x], chunk_[y]);
     }
@@ -358,11 +300,20 @@ void NormalEquationsSolver::BuildStructure(
   e_vectors_.assign(e_vector_offset_[num_e], 0.0);
   int max_e = 0;
   for (int n : e_size_) max_e = std::max(max_e, n);
+  for (int e = 0; e < num_e; ++e) {
+    max_rows_per_eliminated_ =
+        std::max(max_rows_per_eliminated_, e_rows_start_[e + 1] - e_rows_start_[e]);
+  }
 
   // CHOLMOD: the pattern, its analysis, the dense vectors.
   cholmod_ = std::make_unique<Cholmod>();
   const int nnz = colptr_[reduced_size_];
-  if (reduced_size_ > 0) {
+  if (iterative_) {
+    damping_.assign(reduced_size_, 0.0);
+    reduced_rhs_.assign(reduced_size_, 0.0);
+    reduced_solution_.assign(reduced_size_, 0.0);
+    cg_ = std::make_unique<ConjugateGradients>(reduced_size_);
+  } else if (reduced_size_ > 0) {
     cholmod_common* c = &cholmod_->common;
     cholmod_->matrix = cholmod_allocate_sparse(reduced_size_, reduced_size_, nnz,
                                                /*sorted=*/1, /*packed=*/1,
@@ -408,8 +359,14 @@ void NormalEquationsSolver::BuildStructure(
     s->slot_width.assign(max_slots, 0);
     s->w.assign(max_chunk_coupling_, 0.0);
     s->couplings.assign(max_chunk_coupling_, 0.0);
-    s->inverse.assign(static_cast<size_t>(max_e) * max_e, 0.0);
-    if (t == 0) {
+    // The inversions of E and (iterative) of the preconditioner's blocks,
+    // and the iterative product's two vectors of an eliminated block.
+    int max_f = 0;
+    for (int f : f_size_) max_f = std::max(max_f, f);
+    s->inverse.assign(std::max({static_cast<size_t>(max_e) * max_e, static_cast<size_t>(2 * max_e),
+                                static_cast<size_t>(max_f) * max_f}),
+                      0.0);
+    if (t == 0 && !iterative_) {
       s->values = reduced_size_ > 0 ? static_cast<double*>(cholmod_->matrix->x) : nullptr;
     } else {
       s->own_values.assign(nnz, 0.0);
@@ -418,6 +375,11 @@ void NormalEquationsSolver::BuildStructure(
     s->gradient.assign(reduced_size_, 0.0);
     s->column_norms.assign(reduced_size_, 0.0);
     s->schur_rhs.assign(reduced_size_, 0.0);
+    if (iterative_) {
+      s->product.assign(reduced_size_, 0.0);
+      s->row_products.assign(
+          static_cast<size_t>(std::max(1, max_rows_per_eliminated_)) * max_residuals_, 0.0);
+    }
     scratch_[t] = std::move(s);
   }
 }
@@ -547,6 +509,7 @@ void NormalEquationsSolver::AccumulateReduced(int block,
       const int jy = b.parameter_blocks[y];
       if (role_[jy] != kReduced) continue;
       const int fy = index_[jy];
+      if (iterative_ && fy != fx) continue;  // the diagonal blocks only
       const int offset = PairOffset(std::min(fx, fy), std::max(fx, fy));
       // Block (row ru, column cu) of the upper triangle gets A_ruᵀ A_cu.
       const bool swap = fx > fy;
@@ -680,9 +643,9 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
                                                f_offset_[chunk_[x]])
           .noalias() += vm.transpose() * gm;
     }
-    for (int x = c0; x < c1; ++x) {
+    for (int x = c0; x < c1 && diagonal_schur_correction_; ++x) {
       Eigen::Map<const Coupling> vm(w + coupling_offset_[x] - base);
-      for (int y = x; y < c1; ++y) {
+      for (int y = x; y < (iterative_ ? x + 1 : c1); ++y) {
         const int by = chunk_[y];
         const int first = colptr_[f_offset_[by]];
         const int height = colptr_[f_offset_[by] + 1] - first;
@@ -710,10 +673,10 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
       for (int r = 0; r < fx; ++r) rhs[r] += vk[r] * g[k];
     }
   }
-  for (int x = c0; x < c1; ++x) {
+  for (int x = c0; x < c1 && diagonal_schur_correction_; ++x) {
     const int fx = kF > 0 ? kF : f_size_[chunk_[x]];
     const double* __restrict V = w + coupling_offset_[x] - base;
-    for (int y = x; y < c1; ++y) {
+    for (int y = x; y < (iterative_ ? x + 1 : c1); ++y) {
       const int by = chunk_[y];
       const int fy = kF > 0 ? kF : f_size_[by];
       const double* __restrict C = couplings + coupling_offset_[y];
@@ -825,6 +788,50 @@ void NormalEquationsSolver::BackSubstitute(int e, double* tangent_delta,
   }
 }
 
+bool NormalEquationsSolver::SolveReducedDirectly(double* tangent_delta,
+                                                 std::string* message) {
+  cholmod_common* cc = &cholmod_->common;
+  cholmod_factorize(cholmod_->matrix, cholmod_->factor, cc);
+  cholmod_factor* L = cholmod_->factor;
+  size_t minor = L->minor;
+  if (!L->is_super && !L->is_ll && cc->status == CHOLMOD_OK) {
+    // A simplicial LDLᵀ stops only at an exactly zero pivot; a matrix
+    // that is not positive definite must not pass for one whose step is
+    // merely inaccurate (Ceres' Cholesky solvers report it too).
+    const int* p = static_cast<const int*>(L->p);
+    const double* x = static_cast<const double*>(L->x);
+    for (size_t j = 0; j < L->n && minor == L->n; ++j) {
+      if (!(x[p[j]] > 0.0)) minor = j;
+    }
+  }
+  if (cc->status == CHOLMOD_NOT_POSDEF || minor < L->n) {
+    if (message != nullptr) {
+      std::ostringstream out;
+      out << "CHOLMOD: the reduced matrix (" << reduced_size_
+          << " unknowns) is not positive definite at column " << minor;
+      *message = out.str();
+    }
+    return false;
+  }
+  if (cc->status != CHOLMOD_OK ||
+      !cholmod_solve2(CHOLMOD_A, cholmod_->factor, cholmod_->rhs, nullptr,
+                      &cholmod_->solution, nullptr, &cholmod_->work_y,
+                      &cholmod_->work_e, cc)) {
+    if (message != nullptr) {
+      *message = "CHOLMOD failed with status " + std::to_string(cc->status);
+    }
+    return false;
+  }
+  const double* x = static_cast<const double*>(cholmod_->solution->x);
+  for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
+    const ParameterBlock& q = data_.parameters()[f_param_[b]];
+    std::copy(x + f_offset_[b], x + f_offset_[b] + f_size_[b],
+              tangent_delta + q.tangent_offset);
+  }
+  last_iterations_ = 1;
+  return true;
+}
+
 int NormalEquationsSolver::PairOffset(int a, int b) const {
   if (!pair_table_.empty()) {
     return pair_table_[static_cast<size_t>(b) * (b + 1) / 2 + a];
@@ -929,55 +936,29 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
   }
 
   if (reduced_size_ > 0) {
-    double* rhs = static_cast<double*>(cholmod_->rhs->x);
+    // D_F on the diagonal (of the matrix CHOLMOD factors, or of the
+    // preconditioner's blocks) and the reduced right-hand side.
+    double* rhs = iterative_ ? reduced_rhs_.data()
+                             : static_cast<double*>(cholmod_->rhs->x);
     for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
       for (int c = 0; c < f_size_[b]; ++c) {
         const int k = f_offset_[b] + c;
         // The diagonal entry sits in column k at the diagonal block's row
         // offset, which is the last block of the column.
         double* column = total->values + colptr_[k + 1] - f_size_[b];
-        column[c] += std::max(lambda, relative_damping_floor * total->column_norms[k]);
+        const double d =
+            std::max(lambda, relative_damping_floor * total->column_norms[k]);
+        column[c] += d;
+        if (iterative_) damping_[k] = d;
         rhs[k] = total->schur_rhs[k] - total->gradient[k];
       }
     }
-    cholmod_common* cc = &cholmod_->common;
-    cholmod_factorize(cholmod_->matrix, cholmod_->factor, cc);
-    cholmod_factor* L = cholmod_->factor;
-    size_t minor = L->minor;
-    if (!L->is_super && !L->is_ll && cc->status == CHOLMOD_OK) {
-      // A simplicial LDLᵀ stops only at an exactly zero pivot; a matrix
-      // that is not positive definite must not pass for one whose step is
-      // merely inaccurate (Ceres' Cholesky solvers report it too).
-      const int* p = static_cast<const int*>(L->p);
-      const double* x = static_cast<const double*>(L->x);
-      for (size_t j = 0; j < L->n && minor == L->n; ++j) {
-        if (!(x[p[j]] > 0.0)) minor = j;
-      }
-    }
-    if (cc->status == CHOLMOD_NOT_POSDEF || minor < L->n) {
-      if (message != nullptr) {
-        std::ostringstream out;
-        out << "CHOLMOD: the reduced matrix (" << reduced_size_
-            << " unknowns) is not positive definite at column " << minor;
-        *message = out.str();
-      }
-      return false;
-    }
-    if (cc->status != CHOLMOD_OK ||
-        !cholmod_solve2(CHOLMOD_A, cholmod_->factor, cholmod_->rhs, nullptr,
-                        &cholmod_->solution, nullptr, &cholmod_->work_y,
-                        &cholmod_->work_e, cc)) {
-      if (message != nullptr) {
-        *message = "CHOLMOD failed with status " + std::to_string(cc->status);
-      }
-      return false;
-    }
-    const double* x = static_cast<const double*>(cholmod_->solution->x);
-    for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
-      const ParameterBlock& q = data_.parameters()[f_param_[b]];
-      std::copy(x + f_offset_[b], x + f_offset_[b] + f_size_[b],
-                tangent_delta + q.tangent_offset);
-    }
+    const bool solved = iterative_
+                            ? SolveReducedIteratively(tangent_delta, message)
+                            : SolveReducedDirectly(tangent_delta, message);
+    if (!solved) return false;
+  } else {
+    last_iterations_ = 0;
   }
 
   // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_rows A_eᵀ Σ_x A_x δ_x).

@@ -14,6 +14,15 @@
 // time, as Ceres' Schur solvers do; the reduced system over the other
 // blocks is factored by CHOLMOD, whose symbolic analysis is done once.
 //
+// With IterativeOptions the reduced system is not formed: preconditioned
+// conjugate gradients (conjugate_gradients.h) solve it with products
+// through the eliminated blocks, S x = (Ãᵀ_F Ã_F + D_F) x − Ãᵀ_F Ã_E
+// (Ãᵀ_E Ã_E + D_E)⁻¹ Ãᵀ_E Ã_F x, recomputed from the raw Jacobians each time
+// as Ceres' implicit Schur complement does (ITERATIVE_SCHUR), or, with
+// nothing eliminated, on the whole system (CGNR). Only the diagonal blocks
+// of the reduced matrix are accumulated: with the Schur correction they are
+// the SCHUR_JACOBI preconditioner, without it JACOBI's.
+//
 // Everything is sized in the constructor; Solve() allocates nothing. The
 // per-block work runs in parallel with one accumulator of the reduced
 // system per thread, summed in a fixed order, so that the bits do not
@@ -26,6 +35,8 @@
 #include <vector>
 
 #include "ceres/ordered_groups.h"
+#include "ceres/types.h"
+#include "ceres_asker/internal/conjugate_gradients.h"
 #include "ceres_asker/internal/block_model.h"
 #include "ceres_asker/internal/problem_data.h"
 
@@ -34,13 +45,29 @@ namespace internal {
 
 class NormalEquationsSolver {
  public:
+  // The inexact step (see above), with the meaning of the same fields of
+  // ceres::Solver::Options. preconditioner: IDENTITY, JACOBI or
+  // SCHUR_JACOBI (with nothing eliminated the last two are the same).
+  struct IterativeOptions {
+    ceres::PreconditionerType preconditioner = ceres::SCHUR_JACOBI;
+    double eta = 1e-1;
+    int min_num_iterations = 0;
+    int max_num_iterations = 500;
+    // Off (< 0) in Ceres' Levenberg–Marquardt step; the tests use it to
+    // solve to round-off.
+    double r_tolerance = -1.0;
+  };
+
   // data is not owned and must outlive the solver. With eliminate, the
   // parameter blocks of the first group of `ordering` (if it is not null
   // and has at least two groups) are eliminated, or else a maximal
   // independent set chosen greedily by increasing degree, as Ceres chooses
   // its Schur ordering. Check ok() afterwards.
+  // With iterative (not null; copied) the steps are solved by conjugate
+  // gradients.
   NormalEquationsSolver(const ProblemData& data, bool eliminate,
-                        const ceres::ParameterBlockOrdering* ordering);
+                        const ceres::ParameterBlockOrdering* ordering,
+                        const IterativeOptions* iterative = nullptr);
   ~NormalEquationsSolver();
   NormalEquationsSolver(const NormalEquationsSolver&) = delete;
   NormalEquationsSolver& operator=(const NormalEquationsSolver&) = delete;
@@ -62,8 +89,12 @@ class NormalEquationsSolver {
              std::string* message);
 
   int num_eliminated_blocks() const { return static_cast<int>(e_size_.size()); }
-  // The size of the system CHOLMOD factors.
+  // The size of the system CHOLMOD factors (or conjugate gradients solve).
   int reduced_size() const { return reduced_size_; }
+  bool iterative() const { return iterative_; }
+  // Conjugate-gradient iterations of the last Solve() (1 for a direct
+  // solve, as Ceres counts them).
+  int last_linear_solver_iterations() const { return last_iterations_; }
 
  private:
   struct Cholmod;
@@ -101,6 +132,19 @@ class NormalEquationsSolver {
   void BackSubstitute(int e, double* tangent_delta, ThreadScratch* scratch) const;
   // Where block (a, b), a ≤ b, starts in block column b.
   int PairOffset(int a, int b) const;
+
+  // The iterative path (normal_equations_iterative.cc). SolveReduced
+  // solves the damped reduced system, whose diagonal blocks, gradient and
+  // right-hand side Solve() has accumulated, into tangent_delta.
+  bool SolveReducedIteratively(double* tangent_delta, std::string* message);
+  bool SolveReducedDirectly(double* tangent_delta, std::string* message);
+  // y = S x over the reduced unknowns.
+  void ApplyReduced(const double* x, double* y);
+  template <int kP, int kE, int kF>
+  void ApplyEliminated(int e, const double* x, ThreadScratch* s) const;
+  void ApplyFree(int block, const double* x, ThreadScratch* s) const;
+  // y = M⁻¹ x with the inverted diagonal blocks.
+  void ApplyPreconditioner(const double* x, double* y) const;
 
   const ProblemData& data_;
   std::string error_;
@@ -142,6 +186,17 @@ class NormalEquationsSolver {
   int max_chunk_coupling_ = 0;
   int num_threads_ = 1;
   Kernel kernel_ = Kernel::kGeneral;
+
+  // The iterative path: the diagonal blocks only, with or without their
+  // Schur correction; the damping D_F and right-hand side of the reduced
+  // system; the solution; the conjugate gradients' work vectors.
+  bool iterative_ = false;
+  IterativeOptions iterative_options_;
+  bool diagonal_schur_correction_ = true;
+  std::vector<double> damping_, reduced_rhs_, reduced_solution_;
+  std::unique_ptr<ConjugateGradients> cg_;
+  int max_rows_per_eliminated_ = 0;
+  int last_iterations_ = 0;
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;
   std::unique_ptr<Cholmod> cholmod_;
 };

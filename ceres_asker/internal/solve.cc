@@ -31,6 +31,29 @@ bool CheckProblem(ceres::Problem& problem, Summary* summary,
       }
     }
   }
+  // Ceres' feasibility rules: a variable block needs lower < upper (it is
+  // projected onto its box), a constant one must lie inside its box.
+  for (size_t j = 0; j < blocks.size(); ++j) {
+    const int size = problem.ParameterBlockSize(blocks[j]);
+    const bool constant = problem.IsParameterBlockConstant(blocks[j]);
+    for (int k = 0; k < size; ++k) {
+      const double lower = problem.GetParameterLowerBound(blocks[j], k);
+      const double upper = problem.GetParameterUpperBound(blocks[j], k);
+      const double value = blocks[j][k];
+      const bool infeasible = constant ? (value < lower || value > upper) : !(lower < upper);
+      if (infeasible) {
+        std::ostringstream m;
+        m.precision(17);
+        m << "Parameter block " << j << " (of " << blocks.size() << ", size " << size
+          << (constant ? ", constant) lies outside its bounds" : ") has an empty box")
+          << " at index " << k << ": lower " << lower << ", value " << value
+          << ", upper " << upper << ". The parameters are unchanged.";
+        summary->termination_type = ceres::FAILURE;
+        summary->message = m.str();
+        return false;
+      }
+    }
+  }
   if (problem.NumResidualBlocks() == 0) {
     summary->termination_type = ceres::CONVERGENCE;
     summary->message =

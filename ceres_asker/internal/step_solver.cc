@@ -219,28 +219,57 @@ class StepSolver::Steering final : public ceres::IterationCallback {
   StepSolver* solver_;
 };
 
-bool StepSolver::NativeApplies(const ceres::Problem& problem) const {
+bool StepSolver::NativeApplies() const {
   switch (options_.linear_solver_type) {
     case ceres::SPARSE_SCHUR:
     case ceres::DENSE_SCHUR:
     case ceres::SPARSE_NORMAL_CHOLESKY:
     case ceres::DENSE_NORMAL_CHOLESKY:
-      break;
+      return true;
+    case ceres::ITERATIVE_SCHUR:
+      // The visibility-based preconditioners are Ceres' only.
+      return options_.preconditioner_type == ceres::IDENTITY ||
+             options_.preconditioner_type == ceres::JACOBI ||
+             options_.preconditioner_type == ceres::SCHUR_JACOBI;
+    case ceres::CGNR:
+      return options_.preconditioner_type == ceres::IDENTITY ||
+             options_.preconditioner_type == ceres::JACOBI;
     default:
       return false;
   }
+}
+
+void StepSolver::ReadBounds(const ceres::Problem& problem) {
+  lower_bounds_.clear();
+  upper_bounds_.clear();
+  bool any = false;
+  std::vector<double> lower(data_->ambient_size(), -std::numeric_limits<double>::max());
+  std::vector<double> upper(data_->ambient_size(), std::numeric_limits<double>::max());
   for (const ParameterBlock& p : data_->parameters()) {
     if (p.constant) continue;
     for (int k = 0; k < p.size; ++k) {
-      if (problem.GetParameterLowerBound(p.values, k) >
-              -std::numeric_limits<double>::max() ||
-          problem.GetParameterUpperBound(p.values, k) <
-              std::numeric_limits<double>::max()) {
-        return false;
-      }
+      lower[p.state_offset + k] = problem.GetParameterLowerBound(p.values, k);
+      upper[p.state_offset + k] = problem.GetParameterUpperBound(p.values, k);
+      any = any || lower[p.state_offset + k] > -std::numeric_limits<double>::max() ||
+            upper[p.state_offset + k] < std::numeric_limits<double>::max();
     }
   }
-  return true;
+  if (any) {
+    lower_bounds_ = std::move(lower);
+    upper_bounds_ = std::move(upper);
+  }
+}
+
+void StepSolver::ProjectOntoBounds() const {
+  if (lower_bounds_.empty()) return;
+  // What Ceres' ParameterBlock::Plus does after the manifold's Plus.
+  for (const ParameterBlock& p : data_->parameters()) {
+    if (p.constant) continue;
+    for (int k = 0; k < p.size; ++k) {
+      p.values[k] = std::min(std::max(p.values[k], lower_bounds_[p.state_offset + k]),
+                             upper_bounds_[p.state_offset + k]);
+    }
+  }
 }
 
 StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
@@ -262,11 +291,23 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   ambient_delta_.assign(data->ambient_size(), 0.0);
   scale_delta_.assign(num_robust, 0.0);
 
-  if (native && !explicit_scales && NativeApplies(problem)) {
-    const bool eliminate = options_.linear_solver_type == ceres::SPARSE_SCHUR ||
-                           options_.linear_solver_type == ceres::DENSE_SCHUR;
+  // Ceres starts from the projection of the initial point onto the bounds
+  // (Solve() has checked that every variable block's box is not empty).
+  ReadBounds(problem);
+  ProjectOntoBounds();
+  if (native && !explicit_scales && NativeApplies()) {
+    const ceres::LinearSolverType type = options_.linear_solver_type;
+    const bool eliminate = type == ceres::SPARSE_SCHUR || type == ceres::DENSE_SCHUR ||
+                           type == ceres::ITERATIVE_SCHUR;
+    NormalEquationsSolver::IterativeOptions iterative;
+    iterative.preconditioner = options_.preconditioner_type;
+    iterative.eta = options_.eta;
+    iterative.min_num_iterations = options_.min_linear_solver_iterations;
+    iterative.max_num_iterations = options_.max_linear_solver_iterations;
+    const bool inexact = type == ceres::ITERATIVE_SCHUR || type == ceres::CGNR;
     native_ = std::make_unique<NormalEquationsSolver>(
-        *data, eliminate, options_.linear_solver_ordering.get());
+        *data, eliminate, options_.linear_solver_ordering.get(),
+        inexact ? &iterative : nullptr);
     if (native_->ok()) return;
     // Ceres reports what is wrong with the structure when it solves.
     VLOG(1) << "native step solver not used: " << native_->error();
@@ -579,6 +620,10 @@ StepStatus StepSolver::ComputeNative(double lambda, std::string* message) {
     if (message != nullptr) *message = "Manifold::Plus failed on the step";
     return StepStatus::kInvalidStep;
   }
+  // The step's tangent and ambient displacements are recomputed from the
+  // projected trial (FinishStep), so the scales' back-substitution sees the
+  // step that was taken.
+  ProjectOntoBounds();
   native_trial_pending_ = true;
   return StepStatus::kSuccess;
 }
@@ -642,6 +687,10 @@ StepStatus StepSolver::FinishStep(const std::vector<double>& state,
     return StepStatus::kInvalidStep;
   }
   return StepStatus::kSuccess;
+}
+
+int StepSolver::last_linear_solver_iterations() const {
+  return native_ != nullptr ? native_->last_linear_solver_iterations() : 1;
 }
 
 double StepSolver::ResidualDotJacobianDelta(int block) const {

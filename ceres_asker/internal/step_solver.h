@@ -116,6 +116,9 @@ class StepSolver : public ceres::EvaluationCallback {
   }
   // Whether the NormalEquationsSolver computes the steps.
   bool native() const { return native_ != nullptr; }
+  // Linear-solver iterations of the last Compute() (conjugate gradients'
+  // for an inexact step, 1 for a direct one), as Ceres counts them.
+  int last_linear_solver_iterations() const;
   bool fused() const { return modeler_ != nullptr; }
   const BlockModeler* modeler() const { return modeler_; }
 
@@ -189,7 +192,12 @@ class StepSolver : public ceres::EvaluationCallback {
   StepStatus ComputeNative(double lambda, std::string* message);
   // The status and message of a Solve that ended without a step.
   StepStatus CeresFailure(std::string* message);
-  bool NativeApplies(const ceres::Problem& problem) const;
+  // Whether the linear solver and preconditioner have a native version.
+  bool NativeApplies() const;
+  // Bounds of the problem's variable blocks (native path), and the
+  // projection of the parameter arrays onto them.
+  void ReadBounds(const ceres::Problem& problem);
+  void ProjectOntoBounds() const;
   StepStatus FinishStep(const std::vector<double>& state,
                         double max_relative_block_step, std::string* message);
   void SetDamping(double lambda);
@@ -214,6 +222,8 @@ class StepSolver : public ceres::EvaluationCallback {
 
   // The native solver, and whether its trial is in the parameter arrays.
   std::unique_ptr<NormalEquationsSolver> native_;
+  // Per ambient coordinate (state order); empty without any bound.
+  std::vector<double> lower_bounds_, upper_bounds_;
   bool native_trial_pending_ = false;
 
   // Persistent Solve (eliminated scales).

@@ -102,6 +102,9 @@ std::string Summary::FullReport() const {
     out += Format("%-28s %d\n", "Rejected steps", num_rejected_steps);
   }
   out += Format("%-28s %d\n", "Failed linear solves", num_linear_solver_failures);
+  if (num_linear_solver_iterations > num_linear_solves) {
+    out += Format("%-28s %d\n", "Linear solver iterations", num_linear_solver_iterations);
+  }
   out += "\nTime (in seconds):\n";
   out += Format("%-28s %.4f\n", "Preprocessor", preprocessor_time_in_seconds);
   out += Format("%-28s %.4f (%d + %d)\n", "Evaluation (residual + Jacobian)",

@@ -1,0 +1,301 @@
+// The iterative path of NormalEquationsSolver (ITERATIVE_SCHUR, CGNR): the
+// reduced system solved by preconditioned conjugate gradients with products
+// through the eliminated blocks, recomputed from the raw Jacobians.
+//
+// With Ã_i = α_i M_i J_i P_i, M_i = I − (β_i/‖r_i‖²) r_i r_iᵀ (symmetric),
+// Ã_xᵀ Ã_y = α_i² P_xᵀ J_xᵀ M_i² J_y P_y and M_i² = I − c_i r_i r_iᵀ with
+// c_i = (2β_i − β_i²)/‖r_i‖²: so one product needs, per residual block, the
+// raw J_F P_F x, one dot product with r_i and the transposed products, and
+// per eliminated block its stored (Ãᵀ_E Ã_E + D_E)⁻¹ (the back-substitution
+// needs it too). Neither Ã nor the reduced matrix is ever formed.
+#include <omp.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "ceres_asker/internal/normal_equations_scratch.h"
+#include "ceres_asker/internal/normal_equations_solver.h"
+
+namespace ceres_asker {
+namespace internal {
+namespace {
+
+// out (p) += J (p × n, row-major) · d (n).
+template <int kN>
+inline void AddProduct(const double* __restrict J, const double* __restrict d,
+                       int p, int runtime_n, double* __restrict out) {
+  const int n = kN > 0 ? kN : runtime_n;
+  for (int row = 0; row < p; ++row) {
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) sum += J[row * n + c] * d[c];
+    out[row] += sum;
+  }
+}
+
+// out (n) += Jᵀ (n × p) · t (p).
+template <int kN>
+inline void AddTransposedProduct(const double* __restrict J,
+                                 const double* __restrict t, int p,
+                                 int runtime_n, double* __restrict out) {
+  const int n = kN > 0 ? kN : runtime_n;
+  for (int row = 0; row < p; ++row) {
+    const double tr = t[row];
+    for (int c = 0; c < n; ++c) out[c] += J[row * n + c] * tr;
+  }
+}
+
+}  // namespace
+
+bool NormalEquationsSolver::SolveReducedIteratively(double* tangent_delta,
+                                                    std::string* message) {
+  const int num_f = static_cast<int>(f_size_.size());
+  ThreadScratch* total = scratch_[0].get();
+  const bool preconditioned =
+      iterative_options_.preconditioner != ceres::IDENTITY;
+  if (preconditioned) {
+    // The damped diagonal blocks (full and symmetric) are inverted in
+    // place: they are the preconditioner's blocks from here on.
+    int failed = -1;
+#pragma omp parallel for num_threads(num_threads_) schedule(static)
+    for (int b = 0; b < num_f; ++b) {
+      double* block = total->values + colptr_[f_offset_[b]];
+      if (!InvertPositiveDefinite<0>(block, f_size_[b],
+                                     scratch_[omp_get_thread_num()]->inverse.data())) {
+#pragma omp critical
+        failed = failed < 0 ? b : std::min(failed, b);
+      }
+    }
+    if (failed >= 0) {
+      if (message != nullptr) {
+        std::ostringstream out;
+        out << "the preconditioner's block of parameter block "
+            << f_param_[failed] << " is not positive definite";
+        *message = out.str();
+      }
+      last_iterations_ = 0;
+      return false;
+    }
+  }
+
+  ConjugateGradientsOptions options;
+  options.q_tolerance = iterative_options_.eta;
+  options.r_tolerance = iterative_options_.r_tolerance;
+  options.min_num_iterations = iterative_options_.min_num_iterations;
+  options.max_num_iterations = iterative_options_.max_num_iterations;
+  const ConjugateGradientsTermination termination = cg_->Solve(
+      options, [this](const double* x, double* y) { ApplyReduced(x, y); },
+      preconditioned ? ConjugateGradients::Product(
+                           [this](const double* x, double* y) {
+                             ApplyPreconditioner(x, y);
+                           })
+                     : ConjugateGradients::Product(),
+      reduced_rhs_.data(), reduced_solution_.data());
+  last_iterations_ = cg_->num_iterations();
+  if (termination == ConjugateGradientsTermination::kFailure) {
+    if (message != nullptr) *message = cg_->message();
+    return false;
+  }
+  const double* x = reduced_solution_.data();
+  for (int b = 0; b < num_f; ++b) {
+    const ParameterBlock& q = data_.parameters()[f_param_[b]];
+    std::copy(x + f_offset_[b], x + f_offset_[b] + f_size_[b],
+              tangent_delta + q.tangent_offset);
+  }
+  return true;
+}
+
+void NormalEquationsSolver::ApplyPreconditioner(const double* x,
+                                                double* y) const {
+  const double* blocks = scratch_[0]->values;
+  const int num_f = static_cast<int>(f_size_.size());
+  for (int b = 0; b < num_f; ++b) {
+    const int n = f_size_[b];
+    const double* m = blocks + colptr_[f_offset_[b]];
+    const double* xb = x + f_offset_[b];
+    double* yb = y + f_offset_[b];
+    for (int r = 0; r < n; ++r) {
+      double sum = 0.0;
+      for (int c = 0; c < n; ++c) sum += m[r * n + c] * xb[c];
+      yb[r] = sum;
+    }
+  }
+}
+
+void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
+  const int num_e = static_cast<int>(e_size_.size());
+  const int num_free = static_cast<int>(free_rows_.size());
+#pragma omp parallel num_threads(num_threads_)
+  {
+    ThreadScratch* s = scratch_[omp_get_thread_num()].get();
+    std::fill(s->product.begin(), s->product.end(), 0.0);
+#pragma omp for schedule(static) nowait
+    for (int e = 0; e < num_e; ++e) {
+      switch (kernel_) {
+        case Kernel::k2x3x6: ApplyEliminated<2, 3, 6>(e, x, s); break;
+        case Kernel::k2x3x9: ApplyEliminated<2, 3, 9>(e, x, s); break;
+        case Kernel::kGeneral: ApplyEliminated<0, 0, 0>(e, x, s); break;
+      }
+    }
+#pragma omp for schedule(static)
+    for (int k = 0; k < num_free; ++k) ApplyFree(free_rows_[k], x, s);
+  }
+  // D_F x plus the threads' parts, summed in thread order.
+#pragma omp parallel for num_threads(num_threads_) schedule(static)
+  for (int k = 0; k < reduced_size_; ++k) {
+    double v = damping_[k] * x[k];
+    for (int t = 0; t < num_threads_; ++t) v += scratch_[t]->product[k];
+    y[k] = v;
+  }
+}
+
+template <int kP, int kE, int kF>
+void NormalEquationsSolver::ApplyEliminated(int e, const double* x,
+                                            ThreadScratch* s) const {
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+  const int n = kE > 0 ? kE : e_size_[e];
+  const ParameterBlock& pe = params[e_param_[e]];
+  const double* Einv = e_matrices_.data() + e_matrix_offset_[e];
+  // z = Ãᵀ_E Ã_F x (tangent of e), then w = E⁻¹ z.
+  double* z = s->inverse.data();
+  double* w = z + n;
+  double* t = s->step.data();
+  double* ambient = s->ambient.data();
+  std::fill(z, z + n, 0.0);
+  const int first = e_rows_start_[e], last = e_rows_start_[e + 1];
+  auto slot_of_e = [&](const ResidualBlock& b) {
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      if (role_[b.parameter_blocks[k]] == kEliminated) return static_cast<int>(k);
+    }
+    return -1;
+  };
+  // t = α² M² u, in place of u.
+  auto weigh = [&](int i, const double* u, int p, double* out) {
+    const BlockModel& m = (*models_)[i];
+    const double* r = data_.residuals(i);
+    const double r2 = data_.squared_norm(i);
+    double ru = 0.0;
+    for (int row = 0; row < p; ++row) ru += r[row] * u[row];
+    const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * ru : 0.0;
+    const double alpha2 = m.alpha * m.alpha;
+    for (int row = 0; row < p; ++row) out[row] = alpha2 * (u[row] - c * r[row]);
+  };
+
+  for (int k = first; k < last; ++k) {
+    const int i = e_rows_[k];
+    const ResidualBlock& b = blocks[i];
+    const int p = kP > 0 ? kP : b.num_residuals;
+    double* q = s->row_products.data() + static_cast<size_t>(k - first) * max_residuals_;
+    std::fill(q, q + p, 0.0);
+    for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
+      const int j = b.parameter_blocks[slot];
+      if (role_[j] != kReduced) continue;
+      const ParameterBlock& pf = params[j];
+      const double* d = x + f_offset_[index_[j]];
+      if (pf.manifold != nullptr) {
+        std::fill(ambient, ambient + pf.size, 0.0);
+        AddProduct<0>(data_.plus_jacobian(j), d, pf.size, pf.tangent_size, ambient);
+        AddProduct<0>(b.jacobian_pointers[slot], ambient, p, pf.size, q);
+      } else {
+        AddProduct<kF>(b.jacobian_pointers[slot], d, p, pf.size, q);
+      }
+    }
+    weigh(i, q, p, t);
+    const double* Je = b.jacobian_pointers[slot_of_e(b)];
+    if (pe.manifold != nullptr) {
+      std::fill(ambient, ambient + pe.size, 0.0);
+      AddTransposedProduct<0>(Je, t, p, pe.size, ambient);
+      const double* P = data_.plus_jacobian(e_param_[e]);
+      AddTransposedProduct<0>(P, ambient, pe.size, n, z);
+    } else {
+      AddTransposedProduct<kE>(Je, t, p, n, z);
+    }
+  }
+  for (int r = 0; r < n; ++r) {
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) sum += Einv[r * n + c] * z[c];
+    w[r] = sum;
+  }
+  // The rows' Ãᵀ_F (Ã_F x − Ã_E w).
+  for (int k = first; k < last; ++k) {
+    const int i = e_rows_[k];
+    const ResidualBlock& b = blocks[i];
+    const int p = kP > 0 ? kP : b.num_residuals;
+    double* q = s->row_products.data() + static_cast<size_t>(k - first) * max_residuals_;
+    const double* Je = b.jacobian_pointers[slot_of_e(b)];
+    for (int row = 0; row < p; ++row) q[row] = -q[row];
+    if (pe.manifold != nullptr) {
+      std::fill(ambient, ambient + pe.size, 0.0);
+      AddProduct<0>(data_.plus_jacobian(e_param_[e]), w, pe.size, n, ambient);
+      AddProduct<0>(Je, ambient, p, pe.size, q);
+    } else {
+      AddProduct<kE>(Je, w, p, n, q);
+    }
+    // q = Ã_E w − Ã_F x (unweighted): t = −α² M² (Ã_F x − Ã_E w).
+    weigh(i, q, p, t);
+    for (int row = 0; row < p; ++row) t[row] = -t[row];
+    for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
+      const int j = b.parameter_blocks[slot];
+      if (role_[j] != kReduced) continue;
+      const ParameterBlock& pf = params[j];
+      double* out = s->product.data() + f_offset_[index_[j]];
+      if (pf.manifold != nullptr) {
+        std::fill(ambient, ambient + pf.size, 0.0);
+        AddTransposedProduct<0>(b.jacobian_pointers[slot], t, p, pf.size, ambient);
+        AddTransposedProduct<0>(data_.plus_jacobian(j), ambient, pf.size,
+                                pf.tangent_size, out);
+      } else {
+        AddTransposedProduct<kF>(b.jacobian_pointers[slot], t, p, pf.size, out);
+      }
+    }
+  }
+}
+
+void NormalEquationsSolver::ApplyFree(int i, const double* x,
+                                      ThreadScratch* s) const {
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  const ResidualBlock& b = data_.residual_blocks()[i];
+  const int p = b.num_residuals;
+  double* q = s->row_products.data();
+  double* t = s->step.data();
+  double* ambient = s->ambient.data();
+  std::fill(q, q + p, 0.0);
+  for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
+    const int j = b.parameter_blocks[slot];
+    if (role_[j] != kReduced) continue;
+    const ParameterBlock& pf = params[j];
+    const double* d = x + f_offset_[index_[j]];
+    if (pf.manifold != nullptr) {
+      std::fill(ambient, ambient + pf.size, 0.0);
+      AddProduct<0>(data_.plus_jacobian(j), d, pf.size, pf.tangent_size, ambient);
+      AddProduct<0>(b.jacobian_pointers[slot], ambient, p, pf.size, q);
+    } else {
+      AddProduct<0>(b.jacobian_pointers[slot], d, p, pf.size, q);
+    }
+  }
+  const BlockModel& m = (*models_)[i];
+  const double* r = data_.residuals(i);
+  const double r2 = data_.squared_norm(i);
+  double rq = 0.0;
+  for (int row = 0; row < p; ++row) rq += r[row] * q[row];
+  const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * rq : 0.0;
+  const double alpha2 = m.alpha * m.alpha;
+  for (int row = 0; row < p; ++row) t[row] = alpha2 * (q[row] - c * r[row]);
+  for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
+    const int j = b.parameter_blocks[slot];
+    if (role_[j] != kReduced) continue;
+    const ParameterBlock& pf = params[j];
+    double* out = s->product.data() + f_offset_[index_[j]];
+    if (pf.manifold != nullptr) {
+      std::fill(ambient, ambient + pf.size, 0.0);
+      AddTransposedProduct<0>(b.jacobian_pointers[slot], t, p, pf.size, ambient);
+      AddTransposedProduct<0>(data_.plus_jacobian(j), ambient, pf.size,
+                              pf.tangent_size, out);
+    } else {
+      AddTransposedProduct<0>(b.jacobian_pointers[slot], t, p, pf.size, out);
+    }
+  }
+}
+
+}  // namespace internal
+}  // namespace ceres_asker
