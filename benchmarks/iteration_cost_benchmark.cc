@@ -3,8 +3,17 @@
 // points eliminated), threads and number of iterations.
 //
 //   iteration_cost_benchmark [--bal_dir=../shared/data/bal] [--iterations=100]
+//                            [--linear_solver=sparse_schur|iterative_schur]
+//                            [--preconditioner=schur_jacobi|jacobi]
+//                            [--city_observations=N,...] [--city_outliers=0.3]
 //                            [google benchmark flags, e.g.
 //                             --benchmark_repetitions=3]
+//
+// With --linear_solver=iterative_schur both use ITERATIVE_SCHUR with the
+// preconditioner given and Ceres' default eta and CG limits, and the
+// tables gain the seconds per conjugate-gradient iteration.
+// --city_observations adds city-sized scenes (examples/bal/city_scene.h)
+// of about that many observations.
 //
 // Three runs per problem and thread count: plain ceres::Solve ("ceres"),
 // ASKER with its native step solver ("asker", the default) and ASKER with
@@ -16,6 +25,8 @@
 // per iteration of each and the ratios to Ceres, and the same per kept
 // step: a step Ceres rejects costs it no Jacobian evaluation, while ASKER
 // keeps almost every step, so both figures matter.
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -27,6 +38,7 @@
 #include "ceres_asker/ceres_asker.h"
 #include "examples/bal/bal_problem.h"
 #include "examples/bal/camera_models.h"
+#include "examples/bal/city_scene.h"
 #include "examples/bal/synthetic_scene.h"
 
 namespace {
@@ -35,6 +47,8 @@ using ceres_asker::bal::BalProblem;
 using ceres_asker::bal::CameraModel;
 
 int g_iterations = 100;
+ceres::LinearSolverType g_linear_solver = ceres::SPARSE_SCHUR;
+ceres::PreconditionerType g_preconditioner = ceres::SCHUR_JACOBI;
 
 struct Instance {
   std::string name;
@@ -50,7 +64,8 @@ std::vector<Instance>& Instances() {
 void Setup(BalProblem* bal, const ceres::LossFunction* loss, int threads,
            ceres::Problem* problem, ceres::Solver::Options* options) {
   ceres_asker::bal::BuildProblem(CameraModel::kSsba, bal, loss, problem);
-  options->linear_solver_type = ceres::SPARSE_SCHUR;
+  options->linear_solver_type = g_linear_solver;
+  options->preconditioner_type = g_preconditioner;
   options->num_threads = threads;
   options->max_num_iterations = g_iterations;
   options->function_tolerance = 0.0;
@@ -82,6 +97,7 @@ void RunSolve(benchmark::State& state, const Instance& instance, Variant variant
   ceres_asker::SmoothTruncatedLoss loss(1.0);
   int iterations = 0;
   int accepted = 0;
+  int cg_iterations = 0;
   for (auto _ : state) {
     state.PauseTiming();
     BalProblem bal = instance.initial;
@@ -103,11 +119,16 @@ void RunSolve(benchmark::State& state, const Instance& instance, Variant variant
       ceres_asker::Solve(asker_options, &problem, &summary);
       iterations = static_cast<int>(summary.iterations.size()) - 1;
       accepted = summary.num_cooperative_steps;
+      cg_iterations = summary.num_linear_solver_iterations;
     } else {
       ceres::Solver::Summary summary;
       ceres::Solve(options, &problem, &summary);
       iterations = static_cast<int>(summary.iterations.size()) - 1;
       accepted = summary.num_successful_steps;
+      cg_iterations = 0;
+      for (const ceres::IterationSummary& it : summary.iterations) {
+        cg_iterations += it.linear_solver_iterations;
+      }
     }
   }
   state.counters["iterations"] = iterations;
@@ -118,6 +139,10 @@ void RunSolve(benchmark::State& state, const Instance& instance, Variant variant
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["s_per_iter"] = benchmark::Counter(
       static_cast<double>(iterations),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["cg_iterations"] = cg_iterations;
+  state.counters["s_per_cg_iter"] = benchmark::Counter(
+      static_cast<double>(std::max(1, cg_iterations)),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
@@ -131,10 +156,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (aggregate && run.aggregate_name != "median") continue;
       const auto it = run.counters.find("s_per_iter");
       const auto acc = run.counters.find("s_per_accepted");
+      const auto cg = run.counters.find("s_per_cg_iter");
       if (it == run.counters.end() || acc == run.counters.end()) continue;
       std::string name = run.run_name.function_name;
       seconds_per_iteration_[name] = it->second.value;
       seconds_per_accepted_[name] = acc->second.value;
+      if (cg != run.counters.end()) seconds_per_cg_iteration_[name] = cg->second.value;
     }
   }
   void Finalize() override {
@@ -147,6 +174,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
                 "asker", "ratio", "asker_shadow", "ratio");
     Table(seconds_per_accepted_);
+    if (g_linear_solver == ceres::ITERATIVE_SCHUR) {
+      std::printf("\nSeconds per conjugate-gradient iteration (median), and the ratio\n");
+      std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
+                  "asker", "ratio", "asker_shadow", "ratio");
+      Table(seconds_per_cg_iteration_);
+    }
   }
 
  private:
@@ -156,21 +189,26 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const std::string key = name.substr(6);
       const auto asker = values.find("asker/" + key);
       const auto shadow = values.find("asker_shadow/" + key);
-      if (asker == values.end() || shadow == values.end()) continue;
+      if (asker == values.end()) continue;
+      const double shadow_value = shadow == values.end() ? 0.0 : shadow->second;
       std::printf("%-28s %10.5f %10.5f %7.3f %12.5f %7.3f\n", key.c_str(),
                   ceres_value, asker->second, asker->second / ceres_value,
-                  shadow->second, shadow->second / ceres_value);
+                  shadow_value, shadow_value / ceres_value);
     }
   }
 
   std::map<std::string, double> seconds_per_iteration_;
   std::map<std::string, double> seconds_per_accepted_;
+  std::map<std::string, double> seconds_per_cg_iteration_;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string bal_dir = "../shared/data/bal";
+  std::string city_sizes;
+  double city_outliers = 0.3;
+  bool skip_shadow = false, skip_bal = false;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -178,6 +216,28 @@ int main(int argc, char** argv) {
       bal_dir = arg.substr(10);
     } else if (arg.rfind("--iterations=", 0) == 0) {
       g_iterations = std::stoi(arg.substr(13));
+    } else if (arg.rfind("--linear_solver=", 0) == 0) {
+      std::string type = arg.substr(16);
+      for (char& c : type) c = static_cast<char>(std::toupper(c));
+      if (!ceres::StringToLinearSolverType(type, &g_linear_solver)) {
+        std::fprintf(stderr, "unknown --linear_solver=%s\n", arg.substr(16).c_str());
+        return 2;
+      }
+    } else if (arg.rfind("--preconditioner=", 0) == 0) {
+      std::string type = arg.substr(17);
+      for (char& c : type) c = static_cast<char>(std::toupper(c));
+      if (!ceres::StringToPreconditionerType(type, &g_preconditioner)) {
+        std::fprintf(stderr, "unknown --preconditioner=%s\n", arg.substr(17).c_str());
+        return 2;
+      }
+    } else if (arg.rfind("--city_observations=", 0) == 0) {
+      city_sizes = arg.substr(20);
+    } else if (arg.rfind("--city_outliers=", 0) == 0) {
+      city_outliers = std::stod(arg.substr(16));
+    } else if (arg.rfind("--skip_shadow", 0) == 0) {
+      skip_shadow = true;
+    } else if (arg.rfind("--skip_bal", 0) == 0) {
+      skip_bal = true;
     } else {
       rest.push_back(argv[i]);
     }
@@ -186,7 +246,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&rest_argc, rest.data());
 
   for (const auto& [name, file] :
-       std::vector<std::pair<std::string, std::string>>{
+       skip_bal ? std::vector<std::pair<std::string, std::string>>{}
+                : std::vector<std::pair<std::string, std::string>>{
            {"ladybug-49", "/ladybug/problem-49-7776-pre.txt.bz2"},
            {"trafalgar-21", "/trafalgar/problem-21-11315-pre.txt.bz2"},
            {"trafalgar-39", "/trafalgar/problem-39-18060-pre.txt.bz2"}}) {
@@ -201,11 +262,30 @@ int main(int argc, char** argv) {
   ceres_asker::bal::SyntheticSceneOptions scene;
   scene.num_cameras = 20;
   scene.num_points = 2000;
-  Instances().push_back({"synthetic-20-2000", ceres_asker::bal::MakeSyntheticScene(scene, nullptr)});
+  if (!skip_bal) {
+    Instances().push_back(
+        {"synthetic-20-2000", ceres_asker::bal::MakeSyntheticScene(scene, nullptr)});
+  }
+  for (size_t start = 0; start < city_sizes.size();) {
+    size_t end = city_sizes.find(',', start);
+    if (end == std::string::npos) end = city_sizes.size();
+    ceres_asker::bal::CitySceneOptions city;
+    city.num_observations = std::stoi(city_sizes.substr(start, end - start));
+    city.outlier_fraction = city_outliers;
+    Instance instance{"city-" + city_sizes.substr(start, end - start), BalProblem()};
+    std::string error;
+    if (!ceres_asker::bal::MakeCityScene(city, &instance.initial, nullptr, nullptr, &error)) {
+      std::fprintf(stderr, "city scene: %s\n", error.c_str());
+      return 2;
+    }
+    Instances().push_back(std::move(instance));
+    start = end + 1;
+  }
 
   for (const Instance& instance : Instances()) {
     for (int threads : {1, 2}) {
       for (Variant variant : {Variant::kCeres, Variant::kAsker, Variant::kAskerShadow}) {
+        if (skip_shadow && variant == Variant::kAskerShadow) continue;
         const std::string name = std::string(VariantName(variant)) + "/" +
                                  instance.name + "/threads:" + std::to_string(threads);
         benchmark::RegisterBenchmark(name.c_str(), [&instance, variant, threads](
