@@ -108,6 +108,7 @@ bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
     options.initial_weight_floor = run.initial_weight_floor;
   }
   options.solver_options.linear_solver_type = run.linear_solver;
+  options.solver_options.preconditioner_type = run.preconditioner;
   options.solver_options.num_threads = run.num_threads;
   options.solver_options.function_tolerance = run.function_tolerance;
   options.solver_options.gradient_tolerance = 0.0;

@@ -32,6 +32,8 @@ struct BaRunOptions {
   // BAL model only: hold f, k1, k2 of every camera constant.
   bool fix_intrinsics = false;
   ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
+  // For ITERATIVE_SCHUR / CGNR (Ceres' own default is JACOBI).
+  ceres::PreconditionerType preconditioner = ceres::SCHUR_JACOBI;
   int num_threads = 1;
   bool progress = false;
   // ASKER: stop early when feasible and stationary (0 = run every iteration).

@@ -65,6 +65,9 @@ DEFINE_bool(fix_intrinsics, false, "bal model: hold f, k1, k2 constant.");
 DEFINE_string(linear_solver, "sparse_schur",
               "Ceres linear solver: sparse_schur, dense_schur, iterative_schur, "
               "sparse_normal_cholesky, dense_qr, ...");
+DEFINE_string(preconditioner, "schur_jacobi",
+              "Preconditioner of iterative_schur / cgnr: schur_jacobi, jacobi, identity, "
+              "cluster_jacobi, cluster_tridiagonal.");
 DEFINE_int32(num_threads, 1, "Threads for evaluation and linear algebra.");
 DEFINE_string(csv, "", "Per-iteration trace (with --methods: FILE.<method>.csv).");
 DEFINE_string(summary_csv, "", "Append one summary row per method to this CSV.");
@@ -131,6 +134,11 @@ int main(int argc, char** argv) {
   for (char& c : upper) c = static_cast<char>(std::toupper(c));
   if (!ceres::StringToLinearSolverType(upper, &run.linear_solver)) {
     return Fail("unknown --linear_solver '" + FLAGS_linear_solver + "'");
+  }
+  upper = FLAGS_preconditioner;
+  for (char& c : upper) c = static_cast<char>(std::toupper(c));
+  if (!ceres::StringToPreconditionerType(upper, &run.preconditioner)) {
+    return Fail("unknown --preconditioner '" + FLAGS_preconditioner + "'");
   }
   if (FLAGS_num_iterations < 0) return Fail("--num_iterations must be >= 0");
   if (FLAGS_num_threads < 1) return Fail("--num_threads must be >= 1");
