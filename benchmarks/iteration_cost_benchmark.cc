@@ -6,6 +6,7 @@
 //                            [--linear_solver=sparse_schur|iterative_schur]
 //                            [--preconditioner=schur_jacobi|jacobi]
 //                            [--city_observations=N,...] [--city_outliers=0.3]
+//                            [--tau=1] [--skip_shadow] [--skip_bal]
 //                            [google benchmark flags, e.g.
 //                             --benchmark_repetitions=3]
 //
@@ -47,6 +48,7 @@ using ceres_asker::bal::BalProblem;
 using ceres_asker::bal::CameraModel;
 
 int g_iterations = 100;
+double g_tau = 1.0;
 ceres::LinearSolverType g_linear_solver = ceres::SPARSE_SCHUR;
 ceres::PreconditionerType g_preconditioner = ceres::SCHUR_JACOBI;
 
@@ -94,7 +96,7 @@ const char* VariantName(Variant v) {
 
 void RunSolve(benchmark::State& state, const Instance& instance, Variant variant,
               int threads) {
-  ceres_asker::SmoothTruncatedLoss loss(1.0);
+  ceres_asker::SmoothTruncatedLoss loss(g_tau);
   int iterations = 0;
   int accepted = 0;
   int cg_iterations = 0;
@@ -234,6 +236,8 @@ int main(int argc, char** argv) {
       city_sizes = arg.substr(20);
     } else if (arg.rfind("--city_outliers=", 0) == 0) {
       city_outliers = std::stod(arg.substr(16));
+    } else if (arg.rfind("--tau=", 0) == 0) {
+      g_tau = std::stod(arg.substr(6));
     } else if (arg.rfind("--skip_shadow", 0) == 0) {
       skip_shadow = true;
     } else if (arg.rfind("--skip_bal", 0) == 0) {
