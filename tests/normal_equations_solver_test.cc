@@ -595,6 +595,7 @@ NormalEquationsSolver::IterativeOptions ToRoundOff(ceres::PreconditionerType pre
   o.eta = 0.0;  // the quadratic-model rule never stops them
   o.r_tolerance = 1e-13;
   o.max_num_iterations = 5000;
+  o.min_blocks_per_product_thread = 1;  // two threads really share the products
   return o;
 }
 

@@ -124,7 +124,11 @@ void NormalEquationsSolver::ApplyPreconditioner(const double* x,
 void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
   const int num_e = static_cast<int>(e_size_.size());
   const int num_free = static_cast<int>(free_rows_.size());
-#pragma omp parallel num_threads(num_threads_)
+  // One fork and join per product, nothing else: conjugate gradients call
+  // this once or twice per iteration, tens of times per step, and on a
+  // loaded machine every barrier can cost a scheduler time slice. Small
+  // problems run it on one thread (product_threads_).
+#pragma omp parallel num_threads(product_threads_) if (product_threads_ > 1)
   {
     ThreadScratch* s = scratch_[omp_get_thread_num()].get();
     std::fill(s->product.begin(), s->product.end(), 0.0);
@@ -136,15 +140,15 @@ void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
         case Kernel::kGeneral: ApplyEliminated<0, 0, 0>(e, x, s); break;
       }
     }
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (int k = 0; k < num_free; ++k) ApplyFree(free_rows_[k], x, s);
   }
-  // D_F x plus the threads' parts, summed in thread order.
-#pragma omp parallel for num_threads(num_threads_) schedule(static)
-  for (int k = 0; k < reduced_size_; ++k) {
-    double v = damping_[k] * x[k];
-    for (int t = 0; t < num_threads_; ++t) v += scratch_[t]->product[k];
-    y[k] = v;
+  // D_F x plus the threads' parts, summed in thread order (the reduced
+  // system is small: the cameras).
+  for (int k = 0; k < reduced_size_; ++k) y[k] = damping_[k] * x[k];
+  for (int t = 0; t < product_threads_; ++t) {
+    const double* part = scratch_[t]->product.data();
+    for (int k = 0; k < reduced_size_; ++k) y[k] += part[k];
   }
 }
 

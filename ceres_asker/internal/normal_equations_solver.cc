@@ -309,6 +309,9 @@ void NormalEquationsSolver::BuildStructure(
   cholmod_ = std::make_unique<Cholmod>();
   const int nnz = colptr_[reduced_size_];
   if (iterative_) {
+    product_threads_ = std::max(
+        1, std::min(num_threads_,
+                    num_blocks / std::max(1, iterative_options_.min_blocks_per_product_thread)));
     damping_.assign(reduced_size_, 0.0);
     reduced_rhs_.assign(reduced_size_, 0.0);
     reduced_solution_.assign(reduced_size_, 0.0);

@@ -56,6 +56,10 @@ class NormalEquationsSolver {
     // Off (< 0) in Ceres' Levenberg–Marquardt step; the tests use it to
     // solve to round-off.
     double r_tolerance = -1.0;
+    // The products use one thread per this many residual blocks (at most
+    // the problem's threads): below it a fork and join, which on a loaded
+    // machine can cost a scheduler time slice, costs more than it saves.
+    int min_blocks_per_product_thread = 20000;
   };
 
   // data is not owned and must outlive the solver. With eliminate, the
@@ -196,6 +200,8 @@ class NormalEquationsSolver {
   std::vector<double> damping_, reduced_rhs_, reduced_solution_;
   std::unique_ptr<ConjugateGradients> cg_;
   int max_rows_per_eliminated_ = 0;
+  // Threads of the products (see IterativeOptions).
+  int product_threads_ = 1;
   int last_iterations_ = 0;
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;
   std::unique_ptr<Cholmod> cholmod_;
