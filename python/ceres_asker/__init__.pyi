@@ -52,6 +52,7 @@ def least_squares(
     callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
     num_threads: int = ...,
     options: Optional[Mapping[str, Any]] = ...,
+    jac_sparsity: Any = ...,
 ) -> OptimizeResult: ...
 
 # --- problem families (_types.py, _bal.py, _colmap.py, _pose_graph.py) ---

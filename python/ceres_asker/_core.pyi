@@ -27,6 +27,8 @@ def solve(
     num_threads: int,
     options: Dict[str, Any],
     callback: Optional[Callable[[Dict[str, Any]], Any]],
+    sparsity: Optional[Dict[str, npt.NDArray[np.int32]]] = ...,
+    j0: Optional[npt.NDArray[np.float64]] = ...,
 ) -> Dict[str, Any]: ...
 
 def robust_cost(

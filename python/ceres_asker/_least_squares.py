@@ -146,6 +146,113 @@ def _finite_difference_jacobian(fun: Callable[[np.ndarray], np.ndarray],
     return jac
 
 
+def _is_sparse(J: Any) -> bool:
+    return hasattr(J, "tocsr") and not isinstance(J, np.ndarray)
+
+
+class _Sparsity:
+    """The Jacobian's sparsity pattern (m x n, CSR with sorted columns) as
+    Ceres blocks: columns with the same set of rows form one parameter block
+    (in bundle adjustment: a camera, a point), each residual's blocks are
+    those its row touches. Maps a Jacobian (dense or scipy.sparse) to the
+    pattern's values in CSR order, which is what the C++ side reads."""
+
+    def __init__(self, pattern: Any, m: int, n: int):
+        import scipy.sparse
+        P = scipy.sparse.csr_matrix(pattern, dtype=float)
+        if P.shape != (m, n):
+            raise ValueError(f"`jac_sparsity` has shape {P.shape}, expected {(m, n)}.")
+        P.sum_duplicates()
+        P.sort_indices()
+        self.m, self.n = m, n
+        self.row_ptr = P.indptr.astype(np.int32)
+        self.cols = P.indices.astype(np.int32)
+        self.nnz = int(self.cols.size)
+        self.rows = np.repeat(np.arange(m), np.diff(P.indptr))
+        self.keys = self.rows.astype(np.int64) * n + self.cols
+        C = P.tocsc()
+        C.sort_indices()
+        groups: Dict[bytes, list] = {}
+        for j in range(n):
+            key = C.indices[C.indptr[j]:C.indptr[j + 1]].tobytes()
+            groups.setdefault(key, []).append(j)
+        blocks = list(groups.values())
+        self.permutation = np.fromiter((j for b in blocks for j in b), np.int32, n)
+        self.block_start = np.r_[0, np.cumsum([len(b) for b in blocks])].astype(np.int32)
+        self._csc = C
+
+    def arrays(self) -> Dict[str, np.ndarray]:
+        return {"row_ptr": self.row_ptr, "cols": self.cols,
+                "permutation": self.permutation, "block_start": self.block_start}
+
+    def values(self, J: Any) -> np.ndarray:
+        """J's entries at the pattern, in CSR order; a nonzero outside it is
+        a ValueError."""
+        if _is_sparse(J):
+            J = J.tocsr()
+            if J.shape != (self.m, self.n):
+                raise ValueError("The return value of `jac` has wrong shape: "
+                                 f"expected {(self.m, self.n)}, actual {J.shape}.")
+            J.sum_duplicates()
+            keys = np.repeat(np.arange(self.m), np.diff(J.indptr)).astype(np.int64) \
+                * self.n + J.indices
+            slots = np.searchsorted(self.keys, keys)
+            inside = slots < self.nnz
+            inside[inside] = self.keys[slots[inside]] == keys[inside]
+            data = np.asarray(J.data, dtype=float)
+            if not np.all(inside) and np.any(data[~inside] != 0):
+                raise ValueError("`jac` returned nonzeros outside `jac_sparsity` "
+                                 "(or outside the sparsity of its value at x0).")
+            out = np.zeros(self.nnz)
+            out[slots[inside]] = data[inside]
+            return out
+        J = np.atleast_2d(np.asarray(J, dtype=float))
+        if J.shape != (self.m, self.n):
+            raise ValueError("The return value of `jac` has wrong shape: "
+                             f"expected {(self.m, self.n)}, actual {J.shape}.")
+        return np.ascontiguousarray(J[self.rows, self.cols])
+
+    def finite_differences(self, fun: Callable[[np.ndarray], np.ndarray],
+                           lb: np.ndarray, ub: np.ndarray,
+                           rel_step: Optional[float]):
+        """2-point differences, one call of fun per group of columns that
+        share no row (greedy colouring), SciPy's steps."""
+        C, m = self._csc, self.m
+        color = np.empty(self.n, dtype=np.int64)
+        used: list = []  # per colour, the rows its columns touch
+        for j in range(self.n):
+            rows = C.indices[C.indptr[j]:C.indptr[j + 1]]
+            for c, mask in enumerate(used):
+                if not mask[rows].any():
+                    break
+            else:
+                c = len(used)
+                used.append(np.zeros(m, dtype=bool))
+            used[c][rows] = True
+            color[j] = c
+        slot_color = color[self.cols]
+        by_color = [np.flatnonzero(slot_color == c) for c in range(len(used))]
+        columns = [np.flatnonzero(color == c) for c in range(len(used))]
+        step = _EPS ** 0.5 if rel_step is None else rel_step
+
+        def jac(x: np.ndarray, f0: np.ndarray) -> np.ndarray:
+            h = step * np.where(x >= 0, 1.0, -1.0) * np.maximum(1.0, np.abs(x))
+            out = np.empty(self.nnz)
+            for cols, slots in zip(columns, by_color):
+                hj = h[cols]
+                flip = (x[cols] + hj > ub[cols]) | (x[cols] + hj < lb[cols])
+                hj = np.where(flip, -hj, hj)
+                xs = x.copy()
+                xs[cols] = x[cols] + hj
+                dx = np.zeros(self.n)
+                dx[cols] = xs[cols] - x[cols]
+                df = np.asarray(fun(xs), dtype=float) - f0
+                out[slots] = df[self.rows[slots]] / dx[self.cols[slots]]
+            return out
+
+        return jac
+
+
 def least_squares(
     fun: Callable[..., Any],
     x0: Union[float, Sequence[float], np.ndarray],
@@ -166,6 +273,7 @@ def least_squares(
     callback: Optional[Callable[[Dict[str, Any]], Any]] = None,
     num_threads: int = 1,
     options: Optional[Mapping[str, Any]] = None,
+    jac_sparsity: Any = None,
 ) -> OptimizeResult:
     """Minimise ½ Σ f_scale² ρ((f_i(x) / f_scale)²) over x, robustly.
 
@@ -186,10 +294,11 @@ def least_squares(
     x0 : array_like (n,) or float
         The start. Must be finite and within the bounds.
     jac : callable, '2-point', '3-point', 'cs' or None
-        ``jac(x, *args, **kwargs) -> (m, n)`` ndarray or scipy.sparse matrix
-        (converted to dense rows: the problem is stored as one n-dimensional
-        parameter block, so n should stay moderate). Otherwise finite
-        differences with SciPy's steps (None = '2-point').
+        ``jac(x, *args, **kwargs) -> (m, n)`` ndarray or scipy.sparse matrix.
+        A sparse matrix (at x0) or ``jac_sparsity`` makes the problem sparse
+        (see jac_sparsity); otherwise it is stored as one n-dimensional
+        parameter block with dense rows, so n should stay moderate.
+        Otherwise finite differences with SciPy's steps (None = '2-point').
     bounds : 2-tuple of array_like or scipy.optimize.Bounds
         Lower and upper bounds (±inf: none), scalars broadcast.
     loss : {'linear', 'soft_l1', 'huber', 'cauchy', 'arctan', 'smooth_truncated'}
@@ -234,6 +343,14 @@ def least_squares(
         max_linear_solver_failures, irls_initial_lambda, irls_min_lambda,
         gnc_levels, moo_cosine_threshold, half_h_in_step, and
         linear_solver_type (a Ceres name such as 'DENSE_QR').
+    jac_sparsity : array_like or scipy.sparse matrix (m, n), or None
+        Which entries of the Jacobian may be nonzero (SciPy's argument). The
+        problem is then built sparse: columns with the same rows form one
+        Ceres parameter block, each residual depends on the blocks its row
+        touches, the normal equations are factored by CHOLMOD
+        (SPARSE_NORMAL_CHOLESKY). Finite differences ('2-point' only) take
+        one call of fun per group of columns that share no row. Without it,
+        a jac that returns a scipy.sparse matrix at x0 gives its pattern.
 
     Returns
     -------
@@ -335,20 +452,42 @@ def least_squares(
         raise ValueError("Residuals are not finite in the initial point.")
     m = f0.size
 
+    sparsity = None
+    J0 = None
     if callable(jac):
+        # Once at x0, as SciPy does: a sparse matrix there sets the pattern;
+        # either way the solver is given it and does not ask again.
+        J0 = jac(x0.copy(), *args, **kwargs)
+        if jac_sparsity is None and _is_sparse(J0):
+            jac_sparsity = J0
+    if jac_sparsity is not None:
+        sparsity = _Sparsity(jac_sparsity, m, n)
+    if callable(jac) and sparsity is not None:
+        def jac_wrapped(x: np.ndarray, f: np.ndarray) -> np.ndarray:
+            return sparsity.values(jac(x, *args, **kwargs))
+    elif callable(jac):
         def jac_wrapped(x: np.ndarray, f: np.ndarray) -> np.ndarray:
             J = jac(x, *args, **kwargs)
-            if hasattr(J, "toarray") and not isinstance(J, np.ndarray):
-                J = J.toarray()  # scipy.sparse: dense rows, see `jac`
+            if _is_sparse(J):
+                J = J.toarray()  # dense rows (no jac_sparsity was given)
             J = np.atleast_2d(np.asarray(J, dtype=float))
             if J.shape != (m, n):
                 raise ValueError("The return value of `jac` has wrong shape: "
                                  f"expected {(m, n)}, actual {J.shape}.")
             return np.ascontiguousarray(J)
+    elif sparsity is not None:
+        if jac not in (None, "2-point"):
+            raise ValueError("With `jac_sparsity`, finite differences are "
+                             "'2-point' only.")
+        fd_fun = lambda x: np.asarray(fun(x, *args, **kwargs))  # noqa: E731
+        jac_wrapped = sparsity.finite_differences(fd_fun, lb, ub, diff_step)
     else:
         fd_fun = lambda x: np.asarray(fun(x, *args, **kwargs))  # noqa: E731
         jac_wrapped = _finite_difference_jacobian(
             fd_fun, "2-point" if jac is None else jac, lb, ub, diff_step)
+    j0 = None
+    if J0 is not None:
+        j0 = sparsity.values(J0) if sparsity is not None else _dense_jacobian(J0, m, n)
 
     nan = float("nan")
     raw = _core.solve(
@@ -356,10 +495,22 @@ def least_squares(
         int(max_iterations), 1e9 if max_time is None else float(max_time),
         nan if ftol is None else float(ftol), nan if xtol is None else float(xtol),
         nan if gtol is None else float(gtol), int(verbose), int(num_threads),
-        dict(options), callback)
-    # The initial evaluation was fun's first call.
+        dict(options), callback,
+        None if sparsity is None else sparsity.arrays(), j0)
+    # The initial evaluation was fun's first call (and jac's, if callable).
     raw["nfev"] += 1
+    raw["njev"] += J0 is not None
     return _make_result(raw, method, loss, f_scale, fun_wrapped)
+
+
+def _dense_jacobian(J: Any, m: int, n: int) -> np.ndarray:
+    if _is_sparse(J):
+        J = J.toarray()
+    J = np.atleast_2d(np.asarray(J, dtype=float))
+    if J.shape != (m, n):
+        raise ValueError("The return value of `jac` has wrong shape: "
+                         f"expected {(m, n)}, actual {J.shape}.")
+    return np.ascontiguousarray(J)
 
 
 def _make_result(raw: Dict[str, Any], method: str, loss: str, f_scale: float,

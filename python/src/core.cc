@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <string>
@@ -47,6 +48,68 @@ class ComponentCost final : public ceres::CostFunction {
  private:
   SharedEvaluation* evaluation_;  // not owned
   int i_;
+};
+
+/// Component i of f(x) in the sparse form: its parameter blocks are the
+/// groups of columns its row of the sparsity pattern touches. The Jacobian
+/// values come from the pattern's values at the point: slots[k][c] is the
+/// position of block k's column c in them (−1: not in the row, 0).
+///
+/// The point is read whole from z (the problem's storage of every block):
+/// ceres_asker evaluates cost functions with the problem's own parameter
+/// arrays, and plain ceres::Solve copies each point into them before
+/// evaluating because the problem has an EvaluationCallback. That the
+/// blocks passed in hold the same values is checked.
+class SparseComponentCost final : public ceres::CostFunction {
+ public:
+  SparseComponentCost(SharedEvaluation* evaluation, int i, const double* z,
+                      std::vector<int> offsets, std::vector<int> sizes,
+                      std::vector<std::vector<int>> slots)
+      : evaluation_(evaluation),
+        i_(i),
+        z_(z),
+        offsets_(std::move(offsets)),
+        slots_(std::move(slots)) {
+    set_num_residuals(1);
+    *mutable_parameter_block_sizes() = sizes;
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    for (size_t k = 0; k < offsets_.size(); ++k) {
+      const double* held = z_ + offsets_[k];
+      if (parameters[k] != held &&
+          std::memcmp(parameters[k], held, sizeof(double) * slots_[k].size()) != 0) {
+        evaluation_->Fail(
+            "internal: ceres_asker.least_squares (jac_sparsity) was evaluated "
+            "at a point that is not in the problem's parameter arrays");
+        return false;
+      }
+    }
+    return evaluation_->SparseComponent(
+        z_, i_, residuals, jacobians != nullptr, [&](const double* values) {
+          for (size_t k = 0; k < slots_.size(); ++k) {
+            if (jacobians[k] == nullptr) continue;
+            for (size_t c = 0; c < slots_[k].size(); ++c) {
+              const int slot = slots_[k][c];
+              jacobians[k][c] = slot < 0 ? 0.0 : values[slot];
+            }
+          }
+        });
+  }
+
+ private:
+  SharedEvaluation* evaluation_;  // not owned
+  int i_;
+  const double* z_;  // not owned
+  std::vector<int> offsets_;
+  std::vector<std::vector<int>> slots_;
+};
+
+// Nothing to prepare; its presence makes ceres::Solve copy every point it
+// evaluates into the problem's parameter arrays (SparseComponentCost).
+class CopyToParameterArrays final : public ceres::EvaluationCallback {
+ public:
+  void PrepareForEvaluation(bool, bool) override {}
 };
 
 /// After every iteration: stop on a pending error, on Ctrl-C (the signal
@@ -191,9 +254,11 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
                            const std::string& method, int max_iterations,
                            double max_time, double ftol, double xtol,
                            double gtol, int verbose, int num_threads,
-                           py::dict options, py::object callback) {
+                           py::dict options, py::object callback,
+                           py::object sparsity, py::object j0) {
   const int n = static_cast<int>(x0.size());
   const int m = static_cast<int>(f0.size());
+  const bool sparse = !sparsity.is_none();
   if (x0.ndim() != 1 || f0.ndim() != 1 || lower.size() != n ||
       upper.size() != n || n == 0 || m == 0) {
     throw py::value_error("_core.solve: inconsistent sizes");
@@ -212,6 +277,8 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   o.solver_options.linear_solver_type = o.method == ceres_asker::Method::kCeres
                                             ? ceres::DENSE_QR
                                             : ceres::DENSE_NORMAL_CHOLESKY;
+  // Large sparse problems (jac_sparsity): CHOLMOD on the normal equations.
+  if (sparse) o.solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   o.solver_options.num_threads = num_threads;
   o.solver_options.logging_type = ceres::SILENT;
   if (std::isfinite(ftol)) {
@@ -224,29 +291,129 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   std::string error;
   if (!o.IsValid(&error)) throw py::value_error(error);
 
-  // x lives in the array that is returned: no copy at the end.
+  // x lives in the array that is returned: no copy at the end (the sparse
+  // form keeps its blocks' columns together in z and copies back once).
   py::array_t<double> x(n);
   std::copy(x0.data(), x0.data() + n, x.mutable_data());
   double* xp = x.mutable_data();
 
-  SharedEvaluation evaluation(fun, jac, n, m);
-  evaluation.Seed(xp, f0.data());
   std::unique_ptr<ceres::LossFunction> loss_function = MakeLoss(loss, f_scale);
-
+  CopyToParameterArrays copy_to_parameter_arrays;
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  if (sparse) problem_options.evaluation_callback = &copy_to_parameter_arrays;
   ceres::Problem problem(problem_options);
   std::vector<ceres::ResidualBlockId> ids(m);
-  for (int i = 0; i < m; ++i) {
-    ids[i] = problem.AddResidualBlock(new ComponentCost(&evaluation, i, n),
-                                      loss_function.get(), xp);
-  }
+  std::unique_ptr<SharedEvaluation> evaluation_holder;
+  std::vector<double> z;
+  std::vector<int> permutation;
+  double* zp = xp;
   const double* lo = lower.data();
   const double* hi = upper.data();
-  for (int j = 0; j < n; ++j) {
-    if (std::isfinite(lo[j])) problem.SetParameterLowerBound(xp, j, lo[j]);
-    if (std::isfinite(hi[j])) problem.SetParameterUpperBound(xp, j, hi[j]);
+  // f and (if computed by the caller) the Jacobian at x0.
+  using Values = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  auto seed = [&](const double* point, int jacobian_size) {
+    if (j0.is_none()) {
+      evaluation_holder->Seed(point, f0.data());
+      return;
+    }
+    const Values values = py::cast<Values>(j0);
+    if (values.size() != jacobian_size) {
+      throw py::value_error("_core.solve: j0 has the wrong size");
+    }
+    evaluation_holder->Seed(point, f0.data(), values.data());
+  };
+  if (!sparse) {
+    evaluation_holder = std::make_unique<SharedEvaluation>(fun, jac, n, m);
+    seed(xp, m * n);
+    for (int i = 0; i < m; ++i) {
+      ids[i] = problem.AddResidualBlock(
+          new ComponentCost(evaluation_holder.get(), i, n), loss_function.get(), xp);
+    }
+    for (int j = 0; j < n; ++j) {
+      if (std::isfinite(lo[j])) problem.SetParameterLowerBound(xp, j, lo[j]);
+      if (std::isfinite(hi[j])) problem.SetParameterUpperBound(xp, j, hi[j]);
+    }
+  } else {
+    // The pattern (CSR, sorted columns per row), the column order of z and
+    // the blocks of z: block b is z[block_start[b], block_start[b + 1]).
+    using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
+    const py::dict sp = sparsity;
+    const IntArray row_ptr = py::cast<IntArray>(sp["row_ptr"]);
+    const IntArray cols = py::cast<IntArray>(sp["cols"]);
+    const IntArray perm = py::cast<IntArray>(sp["permutation"]);
+    const IntArray starts = py::cast<IntArray>(sp["block_start"]);
+    const int nnz = static_cast<int>(cols.size());
+    const int num_blocks = static_cast<int>(starts.size()) - 1;
+    if (row_ptr.size() != m + 1 || perm.size() != n || num_blocks < 1 ||
+        starts.data()[0] != 0 || starts.data()[num_blocks] != n ||
+        row_ptr.data()[0] != 0 || row_ptr.data()[m] != nnz) {
+      throw py::value_error("_core.solve: inconsistent sparsity");
+    }
+    permutation.assign(perm.data(), perm.data() + n);
+    std::vector<int> position(n, -1), block_of(n);
+    for (int k = 0; k < n; ++k) {
+      if (permutation[k] < 0 || permutation[k] >= n || position[permutation[k]] >= 0) {
+        throw py::value_error("_core.solve: the permutation is not one");
+      }
+      position[permutation[k]] = k;
+    }
+    for (int b = 0; b < num_blocks; ++b) {
+      for (int k = starts.data()[b]; k < starts.data()[b + 1]; ++k) block_of[k] = b;
+    }
+    z.resize(n);
+    for (int k = 0; k < n; ++k) z[k] = x0.data()[permutation[k]];
+    zp = z.data();
+    evaluation_holder = std::make_unique<SharedEvaluation>(fun, jac, n, m,
+                                                           permutation, nnz);
+    seed(zp, nnz);
+    for (int b = 0; b < num_blocks; ++b) {
+      problem.AddParameterBlock(zp + starts.data()[b],
+                                starts.data()[b + 1] - starts.data()[b]);
+    }
+    const int* rp = row_ptr.data();
+    const int* cp = cols.data();
+    for (int i = 0; i < m; ++i) {
+      std::vector<int> blocks;
+      for (int s = rp[i]; s < rp[i + 1]; ++s) {
+        if (cp[s] < 0 || cp[s] >= n) throw py::value_error("_core.solve: bad column");
+        blocks.push_back(block_of[position[cp[s]]]);
+      }
+      if (blocks.empty()) blocks.push_back(0);  // f_i is constant
+      std::sort(blocks.begin(), blocks.end());
+      blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
+      std::vector<int> offsets, sizes;
+      std::vector<std::vector<int>> slots;
+      std::vector<double*> pointers;
+      for (int b : blocks) {
+        const int start = starts.data()[b], size = starts.data()[b + 1] - start;
+        offsets.push_back(start);
+        sizes.push_back(size);
+        pointers.push_back(zp + start);
+        std::vector<int> block_slots(size);
+        for (int c = 0; c < size; ++c) {
+          const int column = permutation[start + c];
+          const int* found = std::lower_bound(cp + rp[i], cp + rp[i + 1], column);
+          block_slots[c] = found != cp + rp[i + 1] && *found == column
+                               ? static_cast<int>(found - cp)
+                               : -1;
+        }
+        slots.push_back(std::move(block_slots));
+      }
+      ids[i] = problem.AddResidualBlock(
+          new SparseComponentCost(evaluation_holder.get(), i, zp, offsets, sizes,
+                                  std::move(slots)),
+          loss_function.get(), pointers);
+    }
+    for (int k = 0; k < n; ++k) {
+      const int j = permutation[k];
+      double* block = zp + starts.data()[block_of[k]];
+      const int index = k - starts.data()[block_of[k]];
+      if (std::isfinite(lo[j])) problem.SetParameterLowerBound(block, index, lo[j]);
+      if (std::isfinite(hi[j])) problem.SetParameterUpperBound(block, index, hi[j]);
+    }
   }
+  SharedEvaluation& evaluation = *evaluation_holder;
 
   PythonIterationCallback iteration_callback(&evaluation, callback);
   o.callbacks.push_back(&iteration_callback);
@@ -259,12 +426,17 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
 
   // The residuals and weights at the returned x (the best iterate).
   std::vector<double> f(m);
-  bool have_f = evaluation.Lookup(xp, f.data());
+  bool have_f = evaluation.Lookup(zp, f.data());
   if (!have_f && !evaluation.failed()) {
     have_f = true;
     for (int i = 0; i < m && have_f; ++i) {
-      have_f = evaluation.Component(xp, i, &f[i], nullptr);
+      have_f = sparse ? evaluation.SparseComponent(zp, i, &f[i], false,
+                                                   [](const double*) {})
+                      : evaluation.Component(zp, i, &f[i], nullptr);
     }
+  }
+  if (sparse) {
+    for (int k = 0; k < n; ++k) xp[permutation[k]] = z[k];
   }
   const bool interrupted =
       evaluation.failed() && evaluation.error_is(PyExc_KeyboardInterrupt);
@@ -372,6 +544,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("method"), py::arg("max_iterations"), py::arg("max_time"),
         py::arg("ftol"), py::arg("xtol"), py::arg("gtol"), py::arg("verbose"),
         py::arg("num_threads"), py::arg("options"), py::arg("callback"),
+        py::arg("sparsity") = py::none(), py::arg("j0") = py::none(),
         "Builds the problem (one residual block per component of fun, all "
         "sharing one cached evaluation) and runs ceres_asker::Solve without "
         "the GIL. Returns a dict of arrays. Private: use least_squares.");

@@ -8,7 +8,27 @@ namespace ceres_asker_python {
 
 SharedEvaluation::SharedEvaluation(py::object fun, py::object jac, int n,
                                    int m)
-    : fun_(std::move(fun)), jac_(std::move(jac)), n_(n), m_(m) {}
+    : fun_(std::move(fun)),
+      jac_(std::move(jac)),
+      n_(n),
+      m_(m),
+      jacobian_size_(n * m) {}
+
+SharedEvaluation::SharedEvaluation(py::object fun, py::object jac, int n,
+                                   int m, std::vector<int> permutation,
+                                   int nnz)
+    : fun_(std::move(fun)),
+      jac_(std::move(jac)),
+      n_(n),
+      m_(m),
+      permutation_(std::move(permutation)),
+      jacobian_size_(nnz) {}
+
+void SharedEvaluation::Fail(const std::string& message) {
+  py::gil_scoped_acquire gil;
+  PyErr_SetString(PyExc_RuntimeError, message.c_str());
+  SetError(py::error_already_set());
+}
 
 SharedEvaluation::Entry* SharedEvaluation::Find(const double* x) {
   for (Entry& e : cache_) {
@@ -28,11 +48,16 @@ SharedEvaluation::Entry* SharedEvaluation::NewEntry(const double* x) {
   return e;
 }
 
-void SharedEvaluation::Seed(const double* x, const double* f) {
+void SharedEvaluation::Seed(const double* x, const double* f,
+                            const double* jacobian) {
   std::lock_guard<std::mutex> lock(mutex_);
   Entry* e = NewEntry(x);
   e->f.assign(f, f + m_);
   e->valid = true;
+  if (jacobian != nullptr) {
+    e->jacobian.assign(jacobian, jacobian + static_cast<size_t>(jacobian_size_));
+    e->has_jacobian = true;
+  }
 }
 
 bool SharedEvaluation::Lookup(const double* x, double* f) {
@@ -65,13 +90,26 @@ py::error_already_set MakeError(PyObject* type, const std::string& message) {
   return py::error_already_set();
 }
 
+// x in the caller's order: z itself, or x[permutation[k]] = z[k].
+py::array_t<double> UserPoint(const std::vector<double>& z,
+                              const std::vector<int>& permutation) {
+  // A fresh array each call: fun may keep it.
+  py::array_t<double> x(static_cast<py::ssize_t>(z.size()));
+  double* p = x.mutable_data();
+  if (permutation.empty()) {
+    std::copy(z.begin(), z.end(), p);
+  } else {
+    for (size_t k = 0; k < z.size(); ++k) p[permutation[k]] = z[k];
+  }
+  return x;
+}
+
 }  // namespace
 
 bool SharedEvaluation::CallFunction(Entry* entry) {
   py::gil_scoped_acquire gil;
   try {
-    // A fresh array each call: fun may keep it.
-    py::array_t<double> x(n_, entry->x.data());
+    py::array_t<double> x = UserPoint(entry->x, permutation_);
     py::object out = fun_(x);
     auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::
         ensure(out);
@@ -94,19 +132,27 @@ bool SharedEvaluation::CallFunction(Entry* entry) {
 bool SharedEvaluation::CallJacobian(Entry* entry) {
   py::gil_scoped_acquire gil;
   try {
-    py::array_t<double> x(n_, entry->x.data());
+    py::array_t<double> x = UserPoint(entry->x, permutation_);
     py::array_t<double> f(m_, entry->f.data());
     py::object out = jac_(x, f);
     auto J = py::array_t<double, py::array::c_style | py::array::forcecast>::
         ensure(out);
-    if (!J || J.ndim() != 2 || J.shape(0) != m_ || J.shape(1) != n_) {
+    const bool sparse = !permutation_.empty();
+    if (sparse && (!J || J.ndim() != 1 || J.shape(0) != jacobian_size_)) {
+      SetError(MakeError(PyExc_ValueError,
+                         "internal: the sparse Jacobian values have the wrong "
+                         "size (expected the pattern's " +
+                             std::to_string(jacobian_size_) + ")."));
+      return false;
+    }
+    if (!sparse && (!J || J.ndim() != 2 || J.shape(0) != m_ || J.shape(1) != n_)) {
       SetError(MakeError(PyExc_ValueError,
                          "The return value of `jac` has wrong shape: expected (" +
                              std::to_string(m_) + ", " + std::to_string(n_) +
                              ")."));
       return false;
     }
-    entry->jacobian.assign(J.data(), J.data() + static_cast<size_t>(m_) * n_);
+    entry->jacobian.assign(J.data(), J.data() + static_cast<size_t>(jacobian_size_));
     entry->has_jacobian = true;
     ++num_jacobian_calls_;
     return true;

@@ -39,13 +39,30 @@ class SharedEvaluation {
   /// Both are called with the GIL held. Neither is owned beyond the solve.
   SharedEvaluation(py::object fun, py::object jac, int n, int m);
 
-  /// Stores f(x) = f, computed by the caller (the initial point's residuals).
-  void Seed(const double* x, const double* f);
+  /// The sparse form (jac_sparsity): the points this object sees are the
+  /// problem's internal vector z, whose entry k is x[permutation[k]]
+  /// (parameter blocks group columns); jac(x, f) returns the nnz values of
+  /// the sparsity pattern in its CSR order.
+  SharedEvaluation(py::object fun, py::object jac, int n, int m,
+                   std::vector<int> permutation, int nnz);
+
+  /// Stores f(x) = f, computed by the caller (the initial point's residuals),
+  /// and the Jacobian there if jacobian is not null (m x n dense, or the
+  /// pattern's values in the sparse form).
+  void Seed(const double* x, const double* f, const double* jacobian = nullptr);
 
   /// Component i at x, and row i of the Jacobian if jacobian_row is not
   /// null. False if a call into Python raised (or had already raised).
   bool Component(const double* x, int i, double* residual,
                  double* jacobian_row);
+  /// Sparse form: component i at z and, if values is not null, the
+  /// pattern's Jacobian values at z (valid while the mutex is held by the
+  /// callback: `read` is called with them under the lock).
+  template <typename Read>
+  bool SparseComponent(const double* z, int i, double* residual,
+                       bool with_jacobian, const Read& read);
+  /// Fails the solve with a RuntimeError (with the GIL taken).
+  void Fail(const std::string& message);
 
   bool failed() const { return failed_.load(); }
   /// Keeps the first error only. Call with the GIL held.
@@ -82,6 +99,9 @@ class SharedEvaluation {
   py::object jac_;
   const int n_;
   const int m_;
+  // Sparse form: internal position -> column of x; the pattern's nnz.
+  const std::vector<int> permutation_;
+  const int jacobian_size_;
   std::mutex mutex_;
   std::array<Entry, kCacheSize> cache_;
   int next_slot_ = 0;
@@ -90,6 +110,28 @@ class SharedEvaluation {
   int num_function_calls_ = 0;
   int num_jacobian_calls_ = 0;
 };
+
+}  // namespace ceres_asker_python
+
+namespace ceres_asker_python {
+
+template <typename Read>
+bool SharedEvaluation::SparseComponent(const double* z, int i, double* residual,
+                                       bool with_jacobian, const Read& read) {
+  if (failed_.load()) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (failed_.load()) return false;
+  Entry* e = Find(z);
+  if (e == nullptr) {
+    e = NewEntry(z);
+    if (!CallFunction(e)) return false;
+    e->valid = true;
+  }
+  if (with_jacobian && !e->has_jacobian && !CallJacobian(e)) return false;
+  *residual = e->f[i];
+  if (with_jacobian) read(e->jacobian.data());
+  return true;
+}
 
 }  // namespace ceres_asker_python
 
