@@ -388,6 +388,23 @@ TEST(CityScene, Bz2WriteReportsAnUnwritablePath) {
   EXPECT_THAT(error, HasSubstr("out.txt.bz2"));
 }
 
+TEST(CityScene, WritesReportAFullDisk) {
+  // /dev/full accepts the open and fails every write with ENOSPC: the error
+  // must surface whether it comes from fwrite, BZ2_bzWrite or the close.
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  TempDirectory dir;
+  const Scene scene = Make(SmallOptions());
+  for (const std::string name : {"full.txt", "full.txt.bz2"}) {
+    std::error_code ec;
+    std::filesystem::create_symlink("/dev/full", dir.File(name), ec);
+    ASSERT_FALSE(ec) << ec.message();
+    std::string error;
+    EXPECT_FALSE(scene.initial.WriteBal(dir.File(name), &error)) << name;
+    EXPECT_THAT(error, HasSubstr(name));
+    EXPECT_THAT(error, HasSubstr("No space left on device"));
+  }
+}
+
 TEST(CityScene, RejectsBadOptionsWithAMessageNamingTheField) {
   struct Case {
     const char* field;
