@@ -20,7 +20,7 @@ GENERATED block of the page ("linear solver study"):
 
   python3 benchmarks/pose_graph_benchmark.py --build_dir=build_pg \
       --study=linear_solvers --datasets=M3500,torus3D,synthetic_2d:10000 \
-      --fractions=0,0.1,0.3,0.5 --seeds=1 --jobs=2
+      --fractions=0,0.1,0.3,0.5 --seeds=1 --jobs=2 --max_time=60
 
 Each run is one call of build/examples/pose_graph/pose_graph_solver, whose
 last line ("RESULT {json}") carries the metrics. Runs are cached in
@@ -227,14 +227,21 @@ def linear_solver_study(args, runner, root):
         refs[dataset] = (ref, ref_csv)
 
     def flags(dataset, fraction, method, solver, seed):
-        linear, _, preconditioner = solver.partition(":")
+        linear, _, rest = solver.partition(":")
+        preconditioner, _, eta = rest.partition(":")
         f = dataset_input(dataset, args.data_dir) + [
             f"--method={method}", f"--outlier_fraction={fraction}", "--outlier_model=uniform",
             f"--seed={seed}", f"--reference={refs[dataset][1]}", f"--linear_solver={linear}",
             f"--num_threads={args.num_threads}", f"--max_num_iterations={args.max_num_iterations}",
             f"--max_solver_time_in_seconds={args.max_time}"]
-        if preconditioner:
+        if preconditioner == "dynamic":
+            # ceres_asker's native step solver has no dynamic sparsity: the
+            # steps go through Ceres (ignored by the Ceres baselines).
+            f += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
+        elif preconditioner:
             f.append(f"--preconditioner={preconditioner}")
+        if eta:
+            f.append(f"--eta={eta}")
         return f
 
     jobs = [(d, fr, m, so, se) for d in datasets for fr in fractions for m in methods
@@ -345,8 +352,10 @@ def main():
     parser.add_argument("--study", default="", help="linear_solvers: see the docstring")
     parser.add_argument("--study_methods", default="ceres_cauchy,asker")
     parser.add_argument("--study_solvers",
-                        default="sparse_normal_cholesky,cgnr:jacobi,cgnr:subset",
-                        help="linear_solver[:preconditioner] per entry")
+                        default="sparse_normal_cholesky,sparse_normal_cholesky:dynamic,"
+                        "cgnr:subset:0.01",
+                        help="linear_solver[:preconditioner[:eta]] per entry; "
+                        "sparse_normal_cholesky:dynamic = with dynamic_sparsity")
     parser.add_argument("--jobs", type=int, default=1,
                         help="solver runs at once (--study only)")
     parser.add_argument("--max_num_iterations", type=int, default=100)

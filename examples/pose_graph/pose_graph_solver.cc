@@ -50,6 +50,12 @@ DEFINE_string(preconditioner, "jacobi",
               "A ceres::PreconditionerType for cgnr: jacobi, identity, or subset (the subset "
               "is the odometry edges, a chain without fill-in).");
 DEFINE_int32(max_linear_solver_iterations, 500, "CGNR's iteration limit per step.");
+DEFINE_double(eta, 0.1,
+              "CGNR's forcing term: CG stops at a residual below eta times the right-hand "
+              "side's (Ceres' Solver::Options::eta).");
+DEFINE_bool(dynamic_sparsity, false,
+            "Ceres' dynamic_sparsity for sparse_normal_cholesky: the pattern of every "
+            "factorisation leaves out exact zeros (blocks of kernel weight 0).");
 DEFINE_string(step_linear_solver, "native",
               "ceres_asker's step solver: native (its own normal equations where they apply) "
               "or ceres (a shadow ceres::Problem, every Ceres linear solver).");
@@ -138,6 +144,9 @@ int Main() {
     return Fail("--max_linear_solver_iterations must be ≥ 1");
   }
   run.max_linear_solver_iterations = FLAGS_max_linear_solver_iterations;
+  if (!(FLAGS_eta > 0.0 && FLAGS_eta < 1.0)) return Fail("--eta must be in (0, 1)");
+  run.eta = FLAGS_eta;
+  run.dynamic_sparsity = FLAGS_dynamic_sparsity;
   if (FLAGS_step_linear_solver == "native") {
     run.step_linear_solver = StepLinearSolver::kNative;
   } else if (FLAGS_step_linear_solver == "ceres") {
@@ -282,6 +291,7 @@ int Main() {
        << ", \"sparse_linear_algebra_library\": "
        << JsonString(FLAGS_sparse_linear_algebra_library)
        << ", \"preconditioner\": " << JsonString(FLAGS_preconditioner)
+       << ", \"dynamic_sparsity\": " << (FLAGS_dynamic_sparsity ? "true" : "false")
        << ", \"step_linear_solver_used\": " << JsonString(result.step_linear_solver_used)
        << ", \"threshold_rule\": " << JsonString(FLAGS_threshold_rule)
        << ", \"reference_time\": " << reference_time << "}";

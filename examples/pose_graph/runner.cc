@@ -51,6 +51,8 @@ void SetLinearAlgebra(const RunOptions& options, PoseGraphProblem* pg, ceres::So
   s->sparse_linear_algebra_library_type = options.sparse_linear_algebra_library_type;
   s->preconditioner_type = options.preconditioner_type;
   s->max_linear_solver_iterations = options.max_linear_solver_iterations;
+  s->eta = options.eta;
+  s->dynamic_sparsity = options.dynamic_sparsity;
   s->num_threads = options.num_threads;
   if (options.preconditioner_type == ceres::SUBSET) {
     const std::vector<ceres::ResidualBlockId> odometry = pg->OdometryBlocks();

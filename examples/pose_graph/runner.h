@@ -43,8 +43,16 @@ struct RunOptions {
   ceres::LinearSolverType linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::SparseLinearAlgebraLibraryType sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   ceres::PreconditionerType preconditioner_type = ceres::JACOBI;
-  // Solver::Options::max_linear_solver_iterations (CGNR).
+  // Solver::Options::max_linear_solver_iterations and eta (CGNR): CG stops
+  // when its residual is below eta times the right-hand side's (Ceres'
+  // default 0.1).
   int max_linear_solver_iterations = 500;
+  double eta = 0.1;
+  // Solver::Options::dynamic_sparsity (SPARSE_NORMAL_CHOLESKY): the
+  // factorisation's pattern is recomputed every iteration from the entries
+  // that are not exactly zero, so a block whose kernel weight is 0 (the
+  // truncated kernel past τ) adds no fill-in.
+  bool dynamic_sparsity = false;
   // ceres_asker's methods: Options::step_linear_solver (the library's
   // default, kNative, falls back to kCeres where it does not apply).
   StepLinearSolver step_linear_solver = StepLinearSolver::kNative;
