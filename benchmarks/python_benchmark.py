@@ -9,6 +9,17 @@ Problems (python/tests/robust_problems.py for line and circle):
               uniform clutter                                       n = 3
   homography  q = H p (8 unknowns, h33 = 1), 2 residuals per match;
               outliers from a second homography and uniform clutter n = 8
+  bundle      the C++ benchmarks' generated BA scene (synthetic_bal_scene,
+              SSBA camera model, tau = 1 px): gross outliers (20-300 px) on
+              that fraction of the observations, a perturbed start;
+              --bundle_sizes cameras x points. ceres_asker runs
+              bundle_adjust (its own residual blocks, Schur complement);
+              SciPy trf gets the same residual in NumPy with jac_sparsity
+              (2-point differences over the block pattern, lsmr), at most
+              --bundle_max_nfev evaluations; "least_squares asker sparse"
+              is ceres_asker.least_squares on that same NumPy residual and
+              jac_sparsity. Global minimum: the lowest
+              cost of IRLS from the truth and of every solver's result.
 Every solver starts from the same point (line, circle: near an outlier
 structure; homography: the identity). The score is the smooth truncated cost
 with τ = f_scale of the problem; the global minimum is that cost polished
@@ -87,6 +98,117 @@ PROBLEMS = {  # name: (maker, τ)
 }
 
 
+def _rotate(w, X):
+    """Rodrigues: R(w) X row by row (w, X of shape (k, 3))."""
+    theta = np.linalg.norm(w, axis=1, keepdims=True)
+    small = theta < 1e-12
+    k = np.where(small, 0.0, w / np.where(small, 1.0, theta))
+    c, s = np.cos(theta), np.sin(theta)
+    kx = np.cross(k, X)
+    kd = np.sum(k * X, axis=1, keepdims=True)
+    rotated = X * c + kx * s + k * kd * (1 - c)
+    return np.where(small, X + np.cross(w, X), rotated)
+
+
+def bundle_problem(seed, outlier_fraction, n="8x300"):
+    """The generated BA scene as a least-squares problem over the cameras'
+    extrinsics (6 each) and the points (3 each), SSBA model with the scene's
+    k1 = k2 = 0: x = f * (-P_xy / P_z), P = R(w) X + t. Returns what the
+    other problems return plus the scene (for bundle_adjust)."""
+    num_cameras, num_points = (int(v) for v in n.split("x"))
+    start, truth, _ = ceres_asker.synthetic_bal_scene(
+        num_cameras=num_cameras, num_points=num_points,
+        outlier_fraction=outlier_fraction, seed=1000 + seed)
+    ci, pi, xy = start.observations
+    focal = start.cameras[:, 6]
+    nc6 = 6 * num_cameras
+
+    def unpack(v):
+        return v[:nc6].reshape(-1, 6), v[nc6:].reshape(-1, 3)
+
+    def fun(v):
+        cams, pts = unpack(v)
+        P = _rotate(cams[ci, :3], pts[pi]) + cams[ci, 3:6]
+        proj = -P[:, :2] / P[:, 2:3] * focal[ci, None]
+        return (proj - xy).ravel()
+
+    k = ci.size
+    rows = np.repeat(np.arange(2 * k), 9)
+    cols = np.concatenate([
+        (6 * ci)[:, None] + np.arange(6), nc6 + (3 * pi)[:, None] + np.arange(3)],
+        axis=1)
+    cols = np.repeat(cols, 2, axis=0).ravel()
+    import scipy.sparse
+    sparsity = scipy.sparse.coo_matrix(
+        (np.ones(rows.size), (rows, cols)),
+        shape=(2 * k, nc6 + 3 * num_points)).tocsr()
+    pack = lambda p: np.r_[p.cameras[:, :6].ravel(), p.points.ravel()]  # noqa: E731
+    return fun, sparsity, pack(start), pack(truth), start, truth
+
+
+def run_bundle(args):
+    """The bundle rows: the score is ASKER's own cost (the smooth truncated
+    kernel, tau = 1 px, ½ Σ ρ(‖r_k‖²) over observations), the global minimum
+    that cost polished from the truth by IRLS."""
+    tau = 1.0
+    rows = []
+    for size in args.bundle_sizes:
+        for fraction in args.fractions:
+            stats = {}
+            for seed in range(args.seeds):
+                fun, sparsity, v0, v_true, start, truth = bundle_problem(seed, fraction, size)
+
+                def score(v):
+                    r = fun(v).reshape(-1, 2)
+                    return smooth_truncated_cost(np.linalg.norm(r, axis=1), tau)
+
+                def ba(cameras, points, method, iterations=100):
+                    return ceres_asker.bundle_adjust(
+                        cameras, points, start.observations, camera_model="ssba",
+                        method=method, tau=tau, max_iterations=iterations)
+                polished = ba(truth.cameras, truth.points, "irls", 500)
+                assert abs(score(np.r_[polished.cameras[:, :6].ravel(),
+                                       polished.points.ravel()]) - polished.cost) \
+                    <= 1e-9 * polished.cost  # the NumPy residual is the C++ one
+                solvers = {
+                    "ceres_asker asker": lambda: ba(start.cameras, start.points, "asker"),
+                    "ceres_asker irls": lambda: ba(start.cameras, start.points, "irls"),
+                    # the same NumPy fun as SciPy's, through least_squares'
+                    # sparse form (2-point differences over jac_sparsity)
+                    "least_squares asker sparse": lambda: ceres_asker.least_squares(
+                        fun, v0, jac_sparsity=sparsity, loss="smooth_truncated",
+                        f_scale=tau)}
+                for loss in SCIPY_LOSSES:
+                    solvers[f"scipy trf {loss}"] = (
+                        lambda loss=loss: scipy.optimize.least_squares(
+                            fun, v0, jac_sparsity=sparsity, loss=loss, f_scale=tau,
+                            x_scale="jac", method="trf", tr_solver="lsmr",
+                            max_nfev=args.bundle_max_nfev))
+                costs, times = {}, {}
+                for label, solve in solvers.items():
+                    r, times[label] = timed(solve, args.repeats)
+                    v = r.x if hasattr(r, "x") else np.r_[r.cameras[:, :6].ravel(),
+                                                          r.points.ravel()]
+                    costs[label] = score(v)
+                # IRLS from the truth is not always the lowest (ASKER went
+                # below it): the reference is the lowest cost any run reached.
+                star = min(polished.cost, min(costs.values()))
+                for label, cost in costs.items():
+                    s = stats.setdefault(label, {"found": 0, "ratio": [], "time": []})
+                    s["found"] += cost <= star * (1 + 1e-4)
+                    s["ratio"].append(cost / star)
+                    s["time"].append(times[label])
+            for label, s in stats.items():
+                rows.append((f"bundle {size}", 2 * start.xy.shape[0], fraction, label,
+                             s["found"], args.seeds, float(np.median(s["ratio"])),
+                             float(np.median(s["time"]))))
+                print(f"bundle {size} m={2 * start.xy.shape[0]:5d} {fraction:4.0%} "
+                      f"{label:22s} found {s['found']}/{args.seeds}  cost/global "
+                      f"{np.median(s['ratio']):7.3f}  {1e3 * np.median(s['time']):8.2f} ms",
+                      flush=True)
+    return rows
+
+
 def timed(solve, repeats=3):
     times, r = [], None
     for _ in range(repeats):
@@ -99,6 +221,8 @@ def timed(solve, repeats=3):
 def run(args):
     rows = []
     for name, (make, tau) in PROBLEMS.items():
+        if name not in args.problems:
+            continue
         for size in args.sizes:
             for fraction in args.fractions:
                 stats = {}
@@ -175,10 +299,20 @@ def main():
     p.add_argument("--sizes", default="100,2000")
     p.add_argument("--fractions", default="0.3,0.45,0.6")
     p.add_argument("--markdown", default="")
+    p.add_argument("--problems", default="line,circle,homography,bundle")
+    p.add_argument("--bundle_max_nfev", type=int, default=100,
+                   help="SciPy's evaluation budget on the bundle problems (ASKER: "
+                        "100 iterations); SciPy's own default is 100 n")
+    p.add_argument("--bundle_sizes", default="8x300",
+                   help="cameras x points of the generated BA scenes, comma-separated")
     args = p.parse_args()
     args.sizes = [int(s) for s in args.sizes.split(",")]
     args.fractions = [float(s) for s in args.fractions.split(",")]
+    args.problems = args.problems.split(",")
+    args.bundle_sizes = args.bundle_sizes.split(",")
     rows = run(args)
+    if "bundle" in args.problems:
+        rows += run_bundle(args)
     text = markdown(rows, args)
     if args.markdown:
         with open(args.markdown, "w") as f:
