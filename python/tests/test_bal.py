@@ -202,3 +202,26 @@ def test_ladybug_if_available():
                                   camera_model="ssba", max_iterations=5)
     ref = reference(p, "ssba", "asker", max_iterations=5)
     assert r.cost == ref["cost"] and r.cost <= r.initial_cost
+
+
+def test_the_gil_is_released_during_the_solve():
+    start, _, _ = scene(num_cameras=12, num_points=1500, seed=9)
+    ticks, done = [], threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+            time.sleep(0.001)
+    thread = threading.Thread(target=count)
+    thread.start()
+    try:
+        t0 = time.monotonic()
+        r = ceres_asker.bundle_adjust(*args_of(start), camera_model="ssba",
+                                      max_iterations=30)
+        seconds = time.monotonic() - t0
+    finally:
+        done.set()
+        thread.join()
+    assert r.summary.num_iterations == 30
+    # the other thread ran throughout (1 ms sleeps; a held GIL gives ~0)
+    assert len(ticks) > 0.2 * seconds / 0.001
