@@ -52,6 +52,7 @@ add_library(ceres_asker
   ceres_asker/internal/solve.cc
   ceres_asker/internal/step_solver.cc
   ceres_asker/internal/summary.cc
+  ceres_asker/internal/thread_pool.cc
   ceres_asker/internal/version.cc)
 add_library(ceres_asker::ceres_asker ALIAS ceres_asker)
 target_compile_features(ceres_asker PUBLIC cxx_std_17)

@@ -137,8 +137,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     }
     const double c = ScaleCurvature(lambda_h) + lambda;
     const int n = data_.num_robust();
-#pragma omp parallel for num_threads(data_.num_threads()) schedule(static)
-    for (int k = 0; k < n; ++k) {
+    ParallelFor(data_.pool(), n, [&](int, int k) {
       const int i = data_.robust_blocks()[k];
       const double alpha = step_solver_.model(i).alpha;
       const double s = scales_[k];
@@ -149,7 +148,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       const double bt_u = b_coef * alpha * (r2 + r_jd);
       const double d = b_coef * b_coef * r2 + c;
       trial_scales_[k] = s - (bt_u + kappa_ * s) / d;
-    }
+    });
   }
 
   // Fills restoration_ from the linearisation at θ^t.

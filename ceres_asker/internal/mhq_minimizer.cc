@@ -85,8 +85,7 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
 
   void BackSubstituteWeights(double lambda) {
     const int n = data_.num_robust();
-#pragma omp parallel for num_threads(data_.num_threads()) schedule(static)
-    for (int k = 0; k < n; ++k) {
+    ParallelFor(data_.pool(), n, [&](int, int k) {
       const int i = data_.robust_blocks()[k];
       const double w = weights_[k];
       const Lifting& l = liftings_[k];
@@ -94,7 +93,7 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
       const double d = r2 + l.dkappa_dw * l.dkappa_dw + lambda;
       const double bt_u = w * (r2 + step_solver_.ResidualDotJacobianDelta(i));
       trial_weights_[k] = w - (bt_u + l.dkappa_dw * l.kappa) / d;
-    }
+    });
   }
 
   void Minimize() override {

@@ -8,8 +8,6 @@
 // raw J_F P_F x, one dot product with r_i and the transposed products, and
 // per eliminated block its stored (Ãᵀ_E Ã_E + D_E)⁻¹ (the back-substitution
 // needs it too). Neither Ã nor the reduced matrix is ever formed.
-#include <omp.h>
-
 #include <algorithm>
 #include <sstream>
 
@@ -55,15 +53,18 @@ bool NormalEquationsSolver::SolveReducedIteratively(double* tangent_delta,
   if (preconditioned) {
     // The damped diagonal blocks (full and symmetric) are inverted in
     // place: they are the preconditioner's blocks from here on.
-    int failed = -1;
-#pragma omp parallel for num_threads(num_threads_) schedule(static)
-    for (int b = 0; b < num_f; ++b) {
+    for (const auto& scratch : scratch_) scratch->failed_block = -1;
+    ParallelFor(data_.pool(), num_f, [&](int c, int b) {
       double* block = total->values + colptr_[f_offset_[b]];
-      if (!InvertPositiveDefinite<0>(block, f_size_[b],
-                                     scratch_[omp_get_thread_num()]->inverse.data())) {
-#pragma omp critical
-        failed = failed < 0 ? b : std::min(failed, b);
+      ThreadScratch* s = scratch_[c].get();
+      if (s->failed_block < 0 &&
+          !InvertPositiveDefinite<0>(block, f_size_[b], s->inverse.data())) {
+        s->failed_block = b;
       }
+    });
+    int failed = -1;
+    for (const auto& scratch : scratch_) {
+      if (failed < 0) failed = scratch->failed_block;
     }
     if (failed >= 0) {
       if (message != nullptr) {
@@ -124,25 +125,21 @@ void NormalEquationsSolver::ApplyPreconditioner(const double* x,
 void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
   const int num_e = static_cast<int>(e_size_.size());
   const int num_free = static_cast<int>(free_rows_.size());
-  // One fork and join per product, nothing else: conjugate gradients call
-  // this once or twice per iteration, tens of times per step, and on a
-  // loaded machine every barrier can cost a scheduler time slice. Small
-  // problems run it on one thread (product_threads_).
-#pragma omp parallel num_threads(product_threads_) if (product_threads_ > 1)
-  {
-    ThreadScratch* s = scratch_[omp_get_thread_num()].get();
-    std::fill(s->product.begin(), s->product.end(), 0.0);
-#pragma omp for schedule(static) nowait
-    for (int e = 0; e < num_e; ++e) {
-      switch (kernel_) {
-        case Kernel::k2x3x6: ApplyEliminated<2, 3, 6>(e, x, s); break;
-        case Kernel::k2x3x9: ApplyEliminated<2, 3, 9>(e, x, s); break;
-        case Kernel::kGeneral: ApplyEliminated<0, 0, 0>(e, x, s); break;
-      }
-    }
-#pragma omp for schedule(static) nowait
-    for (int k = 0; k < num_free; ++k) ApplyFree(free_rows_[k], x, s);
+  // One parallel pass per product: conjugate gradients call this once or
+  // twice per iteration, tens of times per step. Small problems run it on
+  // one thread (product_threads_).
+  for (int t = 0; t < product_threads_; ++t) {
+    std::fill(scratch_[t]->product.begin(), scratch_[t]->product.end(), 0.0);
   }
+  ParallelFor(data_.pool(), num_e + num_free, product_threads_, [&](int c, int k) {
+    ThreadScratch* s = scratch_[c].get();
+    if (k >= num_e) return ApplyFree(free_rows_[k - num_e], x, s);
+    switch (kernel_) {
+      case Kernel::k2x3x6: return ApplyEliminated<2, 3, 6>(k, x, s);
+      case Kernel::k2x3x9: return ApplyEliminated<2, 3, 9>(k, x, s);
+      case Kernel::kGeneral: return ApplyEliminated<0, 0, 0>(k, x, s);
+    }
+  });
   // D_F x plus the threads' parts, summed in thread order (the reduced
   // system is small: the cameras).
   for (int k = 0; k < reduced_size_; ++k) y[k] = damping_[k] * x[k];

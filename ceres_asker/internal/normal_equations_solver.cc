@@ -1,8 +1,6 @@
 #include "ceres_asker/internal/normal_equations_solver.h"
 #include "ceres_asker/internal/normal_equations_scratch.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -870,9 +868,10 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
   models_ = models;
   bool failed = false;
 
-#pragma omp parallel num_threads(num_threads_)
-  {
-    const int t = omp_get_thread_num();
+  // Four passes, each split into one fixed chunk per thread: chunk c
+  // accumulates into scratch_[c] whichever thread runs it.
+  ThreadPool* pool = data_.pool();
+  ParallelFor(pool, num_threads_, [&](int, int t) {
     ThreadScratch* s = scratch_[t].get();
     if (s->values != nullptr) std::fill(s->values, s->values + nnz, 0.0);
     std::fill(s->gradient.begin(), s->gradient.end(), 0.0);
@@ -880,25 +879,22 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     std::fill(s->schur_rhs.begin(), s->schur_rhs.end(), 0.0);
     s->gradient_max = 0.0;
     s->failed_block = -1;
-    if (modeler != nullptr) {
-#pragma omp for schedule(static)
-      for (int i = 0; i < num_blocks; ++i) {
-        (*models)[i] = modeler->Model(i, data_.squared_norm(i));
-      }
-    }
-#pragma omp for schedule(static)
-    for (int e = 0; e < num_e; ++e) {
-      if (s->failed_block >= 0) continue;
-      if (!Eliminate(e, lambda, relative_damping_floor, s)) {
-        s->failed_block = e_param_[e];
-      }
-    }
-#pragma omp for schedule(static) nowait
-    for (int k = 0; k < num_free; ++k) {
-      ModelJacobian<0>(free_rows_[k], (*models)[free_rows_[k]], s);
-      AccumulateReduced<0, 0>(free_rows_[k], s);
-    }
+  });
+  if (modeler != nullptr) {
+    ParallelFor(pool, num_blocks, [&](int, int i) {
+      (*models)[i] = modeler->Model(i, data_.squared_norm(i));
+    });
   }
+  ParallelFor(pool, num_e, [&](int c, int e) {
+    ThreadScratch* s = scratch_[c].get();
+    if (s->failed_block >= 0) return;
+    if (!Eliminate(e, lambda, relative_damping_floor, s)) s->failed_block = e_param_[e];
+  });
+  ParallelFor(pool, num_free, [&](int c, int k) {
+    ThreadScratch* s = scratch_[c].get();
+    ModelJacobian<0>(free_rows_[k], (*models)[free_rows_[k]], s);
+    AccumulateReduced<0, 0>(free_rows_[k], s);
+  });
   double gradient_max = 0.0;
   int failed_block = -1;
   for (const auto& s : scratch_) {
@@ -910,12 +906,11 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
   // The threads' accumulators, summed in thread order.
   ThreadScratch* total = scratch_[0].get();
   if (num_threads_ > 1) {
-#pragma omp parallel for num_threads(num_threads_) schedule(static)
-    for (int k = 0; k < nnz; ++k) {
+    ParallelFor(pool, nnz, [&](int, int k) {
       double v = total->values[k];
       for (int t = 1; t < num_threads_; ++t) v += scratch_[t]->values[k];
       total->values[k] = v;
-    }
+    });
     for (int t = 1; t < num_threads_; ++t) {
       for (int k = 0; k < reduced_size_; ++k) {
         total->gradient[k] += scratch_[t]->gradient[k];
@@ -965,10 +960,9 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
   }
 
   // Back-substitution: δ_e = −E⁻¹ (g_e + Σ_rows A_eᵀ Σ_x A_x δ_x).
-#pragma omp parallel for num_threads(num_threads_) schedule(static)
-  for (int e = 0; e < num_e; ++e) {
-    BackSubstitute(e, tangent_delta, scratch_[omp_get_thread_num()].get());
-  }
+  ParallelFor(pool, num_e, [&](int c, int e) {
+    BackSubstitute(e, tangent_delta, scratch_[c].get());
+  });
   return true;
 }
 

@@ -15,7 +15,8 @@ namespace ceres_asker {
 namespace internal {
 
 ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
-    : num_threads_(std::max(1, num_threads)) {
+    : num_threads_(std::max(1, num_threads)),
+      pool_(std::make_unique<ThreadPool>(num_threads_)) {
   // Parameter blocks in order of first use by the residual blocks (which
   // Ceres keeps in insertion order), not in GetParameterBlocks' order: that
   // is by address, so every reduction over the tangent space (gradient
@@ -142,8 +143,7 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
           std::chrono::steady_clock::now()};
   if (with_jacobians) jacobians_valid_ = false;
   if (trial) trial_has_jacobians_ = false;
-#pragma omp parallel for num_threads(num_threads_) schedule(static)
-  for (int i = 0; i < n; ++i) {
+  ParallelFor(pool(), n, [&](int, int i) {
     const ResidualBlock& b = blocks_[i];
     double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
                 b.residual_offset;
@@ -168,7 +168,7 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
     }
     (trial ? trial_squared_norms_ : squared_norms_)[i] = sq;
     block_ok_[i] = ok ? 1 : 0;
-  }
+  });
   for (int i = 0; i < n; ++i) {
     if (!block_ok_[i]) {
       if (error != nullptr) {

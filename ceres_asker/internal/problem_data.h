@@ -7,10 +7,12 @@
 #ifndef CERES_ASKER_INTERNAL_PROBLEM_DATA_H_
 #define CERES_ASKER_INTERNAL_PROBLEM_DATA_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "ceres/problem.h"
+#include "ceres_asker/internal/thread_pool.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -74,6 +76,8 @@ class ProblemData {
   int tangent_size() const { return tangent_size_; }
   int num_residuals() const { return num_residuals_; }
   int num_threads() const { return num_threads_; }
+  // The solve's threads (thread_pool.h), shared by every parallel pass.
+  ThreadPool* pool() const { return pool_.get(); }
 
   // Evaluates every residual block at the values currently in the parameter
   // arrays. Linearize() fills the linearisation buffers (residuals,
@@ -160,6 +164,7 @@ class ProblemData {
   int tangent_size_ = 0;
   int num_residuals_ = 0;
   int num_threads_ = 1;
+  std::unique_ptr<ThreadPool> pool_;
   std::vector<double> residuals_;
   std::vector<double> jacobians_;
   std::vector<double> plus_jacobians_;
