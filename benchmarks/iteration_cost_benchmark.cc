@@ -100,6 +100,7 @@ void RunSolve(benchmark::State& state, const Instance& instance, Variant variant
   int iterations = 0;
   int accepted = 0;
   int cg_iterations = 0;
+  double linear_seconds = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     BalProblem bal = instance.initial;
@@ -122,12 +123,14 @@ void RunSolve(benchmark::State& state, const Instance& instance, Variant variant
       iterations = static_cast<int>(summary.iterations.size()) - 1;
       accepted = summary.num_cooperative_steps;
       cg_iterations = summary.num_linear_solver_iterations;
+      linear_seconds = summary.linear_solver_time_in_seconds;
     } else {
       ceres::Solver::Summary summary;
       ceres::Solve(options, &problem, &summary);
       iterations = static_cast<int>(summary.iterations.size()) - 1;
       accepted = summary.num_successful_steps;
       cg_iterations = 0;
+      linear_seconds = summary.linear_solver_time_in_seconds;
       for (const ceres::IterationSummary& it : summary.iterations) {
         cg_iterations += it.linear_solver_iterations;
       }
@@ -143,6 +146,10 @@ void RunSolve(benchmark::State& state, const Instance& instance, Variant variant
       static_cast<double>(iterations),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["cg_iterations"] = cg_iterations;
+  // The linear solver's own time (its preconditioner or elimination pass
+  // and the conjugate gradients) per conjugate-gradient iteration.
+  state.counters["linear_s_per_cg_iter"] =
+      linear_seconds / std::max(1, cg_iterations);
   state.counters["s_per_cg_iter"] = benchmark::Counter(
       static_cast<double>(std::max(1, cg_iterations)),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
@@ -164,6 +171,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       seconds_per_iteration_[name] = it->second.value;
       seconds_per_accepted_[name] = acc->second.value;
       if (cg != run.counters.end()) seconds_per_cg_iteration_[name] = cg->second.value;
+      const auto lcg = run.counters.find("linear_s_per_cg_iter");
+      if (lcg != run.counters.end()) linear_seconds_per_cg_iteration_[name] = lcg->second.value;
     }
   }
   void Finalize() override {
@@ -181,6 +190,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
                   "asker", "ratio", "asker_shadow", "ratio");
       Table(seconds_per_cg_iteration_);
+      std::printf("\nLinear-solver seconds per conjugate-gradient iteration (median), and the ratio\n");
+      std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
+                  "asker", "ratio", "asker_shadow", "ratio");
+      Table(linear_seconds_per_cg_iteration_);
     }
   }
 
@@ -202,6 +215,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   std::map<std::string, double> seconds_per_iteration_;
   std::map<std::string, double> seconds_per_accepted_;
   std::map<std::string, double> seconds_per_cg_iteration_;
+  std::map<std::string, double> linear_seconds_per_cg_iteration_;
 };
 
 }  // namespace

@@ -59,7 +59,7 @@ class NormalEquationsSolver {
     // The products use one thread per this many residual blocks (at most
     // the problem's threads): below it a fork and join, which on a loaded
     // machine can cost a scheduler time slice, costs more than it saves.
-    int min_blocks_per_product_thread = 20000;
+    int min_blocks_per_product_thread = 4096;
   };
 
   // data is not owned and must outlive the solver. With eliminate, the
