@@ -36,6 +36,15 @@ DEFINE_int32(city_observations, 100000, "City scene: number of observations (its
 DEFINE_double(city_track_length, 5.0, "City scene: mean observations per point.");
 DEFINE_double(city_observations_per_camera, 2800.0,
               "City scene: observations per camera (sets the number of cameras).");
+DEFINE_double(city_camera_rotation_perturbation, 0.01,
+              "City scene, initial guess: std (rad per axis) of each camera's rotation "
+              "perturbation (CitySceneOptions::camera_rotation_perturbation).");
+DEFINE_double(city_camera_translation_perturbation, 0.1,
+              "City scene, initial guess: std (m per coordinate) of each camera centre's "
+              "perturbation (CitySceneOptions::camera_translation_perturbation).");
+DEFINE_double(city_point_perturbation, 0.1,
+              "City scene, initial guess: std (m per coordinate) of each point's "
+              "perturbation (CitySceneOptions::point_perturbation).");
 DEFINE_string(write_bal, "",
               "Write the problem (generated or read, before any method runs) to this "
               "BAL file, bzip2-compressed if it ends in .bz2. Without --method or "
@@ -170,6 +179,9 @@ int main(int argc, char** argv) {
     scene.observations_per_camera = FLAGS_city_observations_per_camera;
     scene.outlier_fraction = FLAGS_synthetic_outliers;
     scene.pixel_noise = FLAGS_synthetic_noise;
+    scene.camera_rotation_perturbation = FLAGS_city_camera_rotation_perturbation;
+    scene.camera_translation_perturbation = FLAGS_city_camera_translation_perturbation;
+    scene.point_perturbation = FLAGS_city_point_perturbation;
     scene.seed = static_cast<unsigned>(FLAGS_seed);
     std::string error;
     const auto start = std::chrono::steady_clock::now();
