@@ -345,8 +345,12 @@ def main():
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--num_threads", type=int, default=1)
     parser.add_argument("--linear_solver", default="sparse_normal_cholesky")
-    parser.add_argument("--preconditioner", default="jacobi",
-                        help="for cgnr: jacobi, or subset (the odometry chain)")
+    parser.add_argument("--preconditioner", default="subset",
+                        help="for cgnr: subset (the odometry chain) or jacobi")
+    parser.add_argument("--eta", default="0.01", help="for cgnr: the forcing term")
+    parser.add_argument("--dynamic_sparsity", action="store_true",
+                        help="sparse_normal_cholesky with dynamic_sparsity; ceres_asker's steps "
+                        "then go through Ceres (docs/POSE_GRAPH.md, linear solver study)")
     parser.add_argument("--threshold_rule", default="chi2_99",
                         help="chi2_99 or convex_chi2_99 (pose_graph_solver --threshold_rule)")
     parser.add_argument("--study", default="", help="linear_solvers: see the docstring")
@@ -396,10 +400,12 @@ def main():
     common = [f"--num_threads={args.num_threads}", f"--linear_solver={args.linear_solver}",
               f"--max_num_iterations={args.max_num_iterations}",
               f"--max_solver_time_in_seconds={args.max_time}"]
-    if args.preconditioner != "jacobi":
-        common.append(f"--preconditioner={args.preconditioner}")
+    if args.linear_solver == "cgnr":
+        common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}"]
     if args.threshold_rule != "chi2_99":
         common.append(f"--threshold_rule={args.threshold_rule}")
+    if args.dynamic_sparsity:
+        common += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
     img_dir = os.path.join(os.path.dirname(os.path.abspath(args.output)), "img")
     os.makedirs(img_dir, exist_ok=True)
 
@@ -478,7 +484,9 @@ def main():
     out.append(f"- command: `{cmd}`")
     out.append(f"- machine: {cpu_model()}, `nproc` = {os.cpu_count()}; threads per run: "
                f"{args.num_threads}; linear solver: {args.linear_solver}"
-               + (f" ({args.preconditioner})" if args.linear_solver == "cgnr" else "")
+               + (f" ({args.preconditioner}, eta {args.eta})" if args.linear_solver == "cgnr"
+                  else "")
+               + (" with dynamic_sparsity" if args.dynamic_sparsity else "")
                + f"; kernel threshold: {args.threshold_rule}")
     out.append(f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
                f"; commit: {git_commit(root)}")
@@ -556,15 +564,18 @@ def main():
             # over the cells) and the reference, at the median outlier rate.
             f_pic = fractions[len(fractions) // 2]
             others = [m for m in methods if m != "asker"]
-            best = min(others, key=lambda m: median([median([r.get("ate") for r in rows[(dataset, f, md)][m]
-                                                              if "error" not in r])
-                                                      for f in fractions for md in models]))
+            best = min(others, default=None,
+                       key=lambda m: median([median([r.get("ate") for r in rows[(dataset, f, md)][m]
+                                                     if "error" not in r])
+                                             for f in fractions for md in models]))
             tag = f"{dataset}.{f_pic}.{models[0]}.{seeds[0]}"
             ref_csv = os.path.join(runner.work, f"{dataset}.reference.csv")
             fig, ax = plt.subplots(figsize=(6, 6))
             for name, path, style in [("reference", ref_csv, "k-"),
                                       ("asker", os.path.join(runner.work, tag + ".asker.csv"), "r-"),
                                       (best, os.path.join(runner.work, tag + f".{best}.csv"), "b-")]:
+                if name is None:  # --methods=asker alone
+                    continue
                 if os.path.exists(path):
                     import numpy as np
                     t = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)

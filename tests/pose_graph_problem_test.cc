@@ -9,8 +9,10 @@
 #include "ceres/problem.h"
 #include "ceres_asker/smooth_truncated_loss.h"
 #include "examples/pose_graph/angle_manifold.h"
+#include "examples/pose_graph/chained_odometry.h"
 #include "examples/pose_graph/edge_residuals.h"
 #include "examples/pose_graph/problem_builder.h"
+#include "examples/pose_graph/runner.h"
 #include "examples/pose_graph/synthetic_graph.h"
 #include "gtest/gtest.h"
 
@@ -186,6 +188,82 @@ TEST(PoseGraphProblem, LoopClosuresAreRobustAtTheChiSquareThreshold) {
       robust += expected ? 1 : 0;
     }
     EXPECT_GT(robust, 0);
+  }
+}
+
+TEST(PoseGraphProblem, TheConvexRuleTriplesTheSquaredThresholdForEveryKernelWithAScale) {
+  EXPECT_DOUBLE_EQ(InlierThreshold(2, ThresholdRule::kConvexChiSquare99),
+                   std::sqrt(3.0 * kChiSquare99Dof3));
+  EXPECT_DOUBLE_EQ(InlierThreshold(3, ThresholdRule::kConvexChiSquare99),
+                   std::sqrt(3.0 * kChiSquare99Dof6));
+  ThresholdRule rule = ThresholdRule::kChiSquare99;
+  ASSERT_TRUE(StringToThresholdRule("convex_chi2_99", &rule));
+  EXPECT_EQ(rule, ThresholdRule::kConvexChiSquare99);
+  ASSERT_TRUE(StringToThresholdRule("chi2_99", &rule));
+  EXPECT_EQ(rule, ThresholdRule::kChiSquare99);
+  EXPECT_FALSE(StringToThresholdRule("chi2", &rule));
+
+  SyntheticGraphOptions options;
+  options.num_poses = 200;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  std::string error;
+  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
+                                     RobustEdges::kLoopClosures,
+                                     ThresholdRule::kConvexChiSquare99, &error);
+  ASSERT_NE(pg, nullptr) << error;
+  EXPECT_DOUBLE_EQ(pg->tau(), std::sqrt(3.0 * kChiSquare99Dof3));
+  int checked = 0;
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    const auto* truncated = dynamic_cast<const SmoothTruncatedLoss*>(
+        pg->problem()->GetLossFunctionForResidualBlock(pg->residual_blocks()[e]));
+    if (truncated == nullptr) continue;
+    EXPECT_DOUBLE_EQ(truncated->tau(), pg->tau());
+    ++checked;
+  }
+  EXPECT_EQ(checked, graph.NumLoopClosures());
+}
+
+TEST(PoseGraphProblem, OdometryBlocksAreTheChainBetweenConsecutiveIds) {
+  SyntheticGraphOptions options;
+  options.num_poses = 200;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  std::string error;
+  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
+                                     RobustEdges::kLoopClosures, &error);
+  ASSERT_NE(pg, nullptr) << error;
+  const std::vector<ceres::ResidualBlockId> odometry = pg->OdometryBlocks();
+  std::vector<ceres::ResidualBlockId> expected;
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    if (graph.edges[e].is_odometry) expected.push_back(pg->residual_blocks()[e]);
+  }
+  EXPECT_EQ(odometry, expected);
+  // A chain: one edge per pose after the first.
+  EXPECT_EQ(static_cast<int>(odometry.size()), graph.NumPoses() - 1);
+}
+
+// The large-graph setting of docs/POSE_GRAPH.md: CGNR preconditioned by the
+// odometry chain (SUBSET) must reach the optimum the sparse Cholesky reaches,
+// for plain least squares and for a robust kernel on the Ceres path.
+TEST(RunMethod, CgnrWithTheOdometrySubsetReachesTheSparseCholeskyOptimum) {
+  SyntheticGraphOptions options;
+  options.num_poses = 300;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  Trajectory start;
+  std::string error;
+  ASSERT_TRUE(ChainOdometry(graph, &start, &error)) << error;
+  for (PoseGraphMethod method : {PoseGraphMethod::kLeastSquares, PoseGraphMethod::kCeresCauchy}) {
+    RunOptions direct;
+    direct.method = method;
+    RunOptions iterative = direct;
+    iterative.linear_solver_type = ceres::CGNR;
+    iterative.preconditioner_type = ceres::SUBSET;
+    RunResult a, b;
+    ASSERT_TRUE(RunMethod(graph, start, direct, &a, &error)) << error;
+    ASSERT_TRUE(RunMethod(graph, start, iterative, &b, &error)) << error;
+    EXPECT_EQ(a.termination_type, ceres::CONVERGENCE) << PoseGraphMethodToString(method);
+    EXPECT_NEAR(b.final_cost, a.final_cost, 1e-3 * a.final_cost)
+        << PoseGraphMethodToString(method) << ": " << b.message;
+    EXPECT_EQ(b.step_linear_solver_used, "ceres");
   }
 }
 

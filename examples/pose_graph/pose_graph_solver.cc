@@ -46,13 +46,15 @@ DEFINE_string(linear_solver, "sparse_normal_cholesky",
               "iterative_schur, cgnr, dense_qr.");
 DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
               "A ceres::SparseLinearAlgebraLibraryType: suite_sparse, eigen_sparse, cx_sparse.");
-DEFINE_string(preconditioner, "jacobi",
-              "A ceres::PreconditionerType for cgnr: jacobi, identity, or subset (the subset "
-              "is the odometry edges, a chain without fill-in).");
+DEFINE_string(preconditioner, "subset",
+              "A ceres::PreconditionerType for cgnr: subset (the default: the odometry edges, a "
+              "chain a sparse Cholesky factors without fill-in), jacobi or identity. Measured "
+              "in docs/POSE_GRAPH.md: subset needs fewer iterations than jacobi.");
 DEFINE_int32(max_linear_solver_iterations, 500, "CGNR's iteration limit per step.");
-DEFINE_double(eta, 0.1,
+DEFINE_double(eta, 0.01,
               "CGNR's forcing term: CG stops at a residual below eta times the right-hand "
-              "side's (Ceres' Solver::Options::eta).");
+              "side's (Ceres' Solver::Options::eta). Ceres' default 0.1 stopped M3500's "
+              "Cauchy run at ATE 6.5 m instead of 0.03 m (docs/POSE_GRAPH.md).");
 DEFINE_bool(dynamic_sparsity, false,
             "Ceres' dynamic_sparsity for sparse_normal_cholesky: the pattern of every "
             "factorisation leaves out exact zeros (blocks of kernel weight 0).");
