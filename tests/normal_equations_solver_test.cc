@@ -49,7 +49,9 @@ struct DenseSystem {
 DenseSystem AssembleDense(ceres::Problem* problem, const ProblemData& data,
                           const std::vector<BlockModel>& models) {
   ceres::Problem::EvaluateOptions eo;
-  for (const ResidualBlock& b : data.residual_blocks()) eo.residual_blocks.push_back(b.id);
+  // ProblemData's blocks are the problem's, in GetResidualBlocks' order.
+  problem->GetResidualBlocks(&eo.residual_blocks);
+  EXPECT_EQ(eo.residual_blocks.size(), data.residual_blocks().size());
   std::vector<std::pair<int, double*>> variable;
   for (const ParameterBlock& p : data.parameters()) {
     if (!p.constant) variable.emplace_back(p.tangent_offset, p.values);
@@ -1358,9 +1360,9 @@ TEST(NormalEquationsSolverRegression, NegativeRoundOffPivotIsReportedAsNotPositi
   ProblemData data(problem, 1);
   std::string error;
   ASSERT_TRUE(data.Linearize(&error)) << error;
-  const std::vector<BlockModel> models = {{0.97003634499294, 0.0, 0.60127641701736823, 0.0},
-                                          {0.50559479325524115, 0.0, 0.98502948405865354, 0.0},
-                                          {0.78346334209706203, 0.0, 0.14157833939203757, 0.0}};
+  const std::vector<BlockModel> models = {{0.97003634499294, 0.0, 0.60127641701736823},
+                                          {0.50559479325524115, 0.0, 0.98502948405865354},
+                                          {0.78346334209706203, 0.0, 0.14157833939203757}};
   const DenseSystem sys = AssembleDense(&problem, data, models);
   ASSERT_NE(Eigen::LLT<Eigen::MatrixXd>(sys.H).info(), Eigen::Success);
   NormalEquationsSolver solver(data, false, nullptr);

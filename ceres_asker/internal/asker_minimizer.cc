@@ -58,7 +58,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   BlockModel Model(int i, double r2) const override {
     const ResidualBlock& b = data_.residual_blocks()[i];
     const double sqrt_mu_f = std::sqrt(options_.mu_f);
-    if (b.robust_index < 0) return BlockModel{sqrt_mu_f, 0.0, sqrt_mu_f, 0.0};
+    if (b.robust_index < 0) return BlockModel{sqrt_mu_f, 0.0, sqrt_mu_f};
     const double s = scales_[b.robust_index];
     const double sigma = 1.0 + s * s;
     double rho[3];
@@ -67,15 +67,15 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
     // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
     const double b_coef = -2.0 * s / sigma * alpha;
-    if (step_solver_.explicit_scales()) {
-      return BlockModel{alpha, 0.0, alpha, b_coef};
-    }
+    // Explicit scales: the Δs term's coefficient b_i is set apart
+    // (SetCooperativeModel).
+    if (step_solver_.explicit_scales()) return BlockModel{alpha, 0.0, alpha};
     const double c = model_c_;
     const double d = b_coef * b_coef * r2 + c;
     const double beta = 1.0 - std::sqrt(c / d);
     const double epsilon =
         alpha * ((1.0 - beta) + 2.0 * kappa_ * s * s / (sigma * std::sqrt(c * d)));
-    return BlockModel{alpha, beta, epsilon, 0.0};
+    return BlockModel{alpha, beta, epsilon};
   }
 
  private:
@@ -118,6 +118,13 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       }
     }
     if (step_solver_.explicit_scales()) {
+      const std::vector<BlockModel>& models = step_solver_.models();
+      for (int k = 0; k < data_.num_robust(); ++k) {
+        const int i = data_.robust_blocks()[k];
+        const double s = scales_[k];
+        // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
+        step_solver_.scale_coefficients()[i] = -2.0 * s / (1.0 + s * s) * models[i].alpha;
+      }
       const double sqrt_q = std::sqrt(c_h);
       for (int k = 0; k < data_.num_robust(); ++k) {
         step_solver_.scale_prior_sqrt_curvature()[k] = sqrt_q;

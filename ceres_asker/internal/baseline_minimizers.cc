@@ -30,12 +30,12 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
   // IRLS / GNC: √ρ_k'(‖r‖²) at the current level (1 for plain blocks).
   BlockModel Model(int i, double r2) const override {
     const ResidualBlock& b = data_.residual_blocks()[i];
-    if (b.loss_function == nullptr) return BlockModel{1.0, 0.0, 1.0, 0.0};
+    if (b.loss_function == nullptr) return BlockModel{1.0, 0.0, 1.0};
     const double eta2 = std::ldexp(1.0, 2 * model_level_);
     double rho[3];
     b.loss_function->Evaluate(r2 / eta2, rho);
     const double a = std::sqrt(std::max(0.0, rho[1]));
-    return BlockModel{a, 0.0, a, 0.0};
+    return BlockModel{a, 0.0, a};
   }
 
  private:
@@ -144,7 +144,7 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
         std::vector<BlockModel>& models = step_solver_.models();
         for (size_t i = 0; i < models.size(); ++i) {
           const double a = std::sqrt(weights_[i]);
-          models[i] = BlockModel{a, 0.0, a, 0.0};
+          models[i] = BlockModel{a, 0.0, a};
         }
       }
       if (!ComputeStepRaisingLambda(&lambda, 10.0, nullptr, &record)) return;

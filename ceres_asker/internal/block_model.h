@@ -11,8 +11,9 @@ struct BlockModel {
   double alpha = 1.0;
   double beta = 0.0;
   double epsilon = 1.0;
-  // Explicit scales only: residual += scale_coefficient · r · Δs.
-  double scale_coefficient = 0.0;
+  // (With explicit scales the model's Δs term has its own coefficients:
+  // StepSolver::scale_coefficients(), kept out of here because this is
+  // stored once per residual block.)
 };
 
 // The model Jacobian of one parameter block, α (J − (β/‖r‖²) r rᵀJ) with

@@ -36,7 +36,7 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
 
   BlockModel Model(int i, double r2) const override {
     const ResidualBlock& b = data_.residual_blocks()[i];
-    if (b.robust_index < 0) return BlockModel{1.0, 0.0, 1.0, 0.0};
+    if (b.robust_index < 0) return BlockModel{1.0, 0.0, 1.0};
     const double w = weights_[b.robust_index];
     const Lifting& l = liftings_[b.robust_index];
     const double c = l.dkappa_dw * l.dkappa_dw + lambda_;
@@ -44,7 +44,7 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
     const double beta = 1.0 - std::sqrt(c / d);
     const double epsilon =
         w * (1.0 - beta) - l.dkappa_dw * l.kappa / std::sqrt(c * d);
-    return BlockModel{w, beta, epsilon, 0.0};
+    return BlockModel{w, beta, epsilon};
   }
 
  private:

@@ -283,10 +283,13 @@ void Minimizer::Finish() {
     data_.EvaluateTrial(nullptr);
     const std::vector<double>& sq = data_.trial_squared_norms();
     summary_->robust_blocks.resize(data_.num_robust());
+    // ProblemData's blocks are the problem's, in GetResidualBlocks' order.
+    std::vector<ceres::ResidualBlockId> ids;
+    problem_->GetResidualBlocks(&ids);
     for (int k = 0; k < data_.num_robust(); ++k) {
       const ResidualBlock& b = data_.residual_blocks()[data_.robust_blocks()[k]];
       RobustBlockState& out = summary_->robust_blocks[k];
-      out.residual_block_id = b.id;
+      out.residual_block_id = ids[data_.robust_blocks()[k]];
       out.scale = final_scales_[k];
       out.residual_norm = std::sqrt(sq[data_.robust_blocks()[k]]);
       double rho[3];

@@ -78,7 +78,6 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   int next = 0;
   for (size_t i = 0; i < ids.size(); ++i) {
     ResidualBlock& b = blocks_[i];
-    b.id = ids[i];
     b.cost_function = problem.GetCostFunctionForResidualBlock(ids[i]);
     b.loss_function = problem.GetLossFunctionForResidualBlock(ids[i]);
     b.num_residuals = b.cost_function->num_residuals();
@@ -96,8 +95,8 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       }
     }
     b.parameter_blocks = Span<const int>(block_parameter_indices_.data() + next, n);
-    b.parameter_values = Span<double* const>(block_parameter_values_.data() + next, n);
-    b.jacobian_pointers = Span<double* const>(block_jacobian_pointers_.data() + next, n);
+    b.parameter_values = block_parameter_values_.data() + next;
+    b.jacobian_pointers = block_jacobian_pointers_.data() + next;
     next += n;
     if (b.loss_function != nullptr) {
       b.robust_index = static_cast<int>(robust_blocks_.size());
@@ -148,8 +147,8 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
     double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
                 b.residual_offset;
     double** jac =
-        with_jacobians ? const_cast<double**>(b.jacobian_pointers.data()) : nullptr;
-    bool ok = b.cost_function->Evaluate(b.parameter_values.data(), r, jac);
+        with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
+    bool ok = b.cost_function->Evaluate(b.parameter_values, r, jac);
     double sq = 0.0;
     for (int k = 0; k < b.num_residuals; ++k) sq += r[k] * r[k];
     ok = ok && std::isfinite(sq);

@@ -47,18 +47,24 @@ class Span {
   int size_ = 0;
 };
 
+// One per residual block, 64 bytes: at a million observations every byte
+// here is a megabyte (the block's ceres::ResidualBlockId is not kept; it is
+// the problem's GetResidualBlocks()[i]).
 struct ResidualBlock {
-  ceres::ResidualBlockId id = nullptr;
   const ceres::CostFunction* cost_function = nullptr;  // not owned
   const ceres::LossFunction* loss_function = nullptr;  // not owned; may be null
-  int num_residuals = 0;
   Span<const int> parameter_blocks;  // indices into ProblemData::parameters
-  Span<double* const> parameter_values;
-  Span<double* const> jacobian_pointers;  // null for constant blocks
+  // parameter_blocks.size() entries each: the user's arrays, and where
+  // Evaluate writes each Jacobian (null for constant blocks).
+  double* const* parameter_values = nullptr;
+  double* const* jacobian_pointers = nullptr;
+  int num_residuals = 0;
   int residual_offset = 0;
   int jacobian_offset = 0;
   int robust_index = -1;  // index among robust blocks, −1 if plain
 };
+static_assert(sizeof(void*) != 8 || sizeof(ResidualBlock) == 64,
+              "ResidualBlock is stored once per residual block");
 
 class ProblemData {
  public:

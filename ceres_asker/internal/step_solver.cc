@@ -52,7 +52,7 @@ class LinearModelCost final : public ceres::CostFunction {
     num_user_blocks_ = static_cast<int>(b.parameter_blocks.size());
     r_ = data->residuals(block);
     r2_ = &data->squared_norms()[block];
-    raw_jacobians_ = b.jacobian_pointers.data();
+    raw_jacobians_ = b.jacobian_pointers;
     robust_index_ = b.robust_index;
     set_num_residuals(b.num_residuals);
     *mutable_parameter_block_sizes() = b.cost_function->parameter_block_sizes();
@@ -96,7 +96,7 @@ class LinearModelCost final : public ceres::CostFunction {
       if (with_scale_) {
         const double ds = parameters[num_user_blocks_][0] -
                           solver_->scale_origin(robust_index_);
-        scale_term = m.scale_coefficient * ds;
+        scale_term = solver_->scale_coefficient(block_) * ds;
       }
       for (int k = 0; k < p; ++k) {
         residuals[k] = (m.epsilon + scale_term) * r[k] +
@@ -119,7 +119,8 @@ class LinearModelCost final : public ceres::CostFunction {
     if (with_scale_) {
       double* out = jacobians[num_user_blocks_];
       if (out != nullptr) {
-        for (int k = 0; k < p; ++k) out[k] = m.scale_coefficient * r[k];
+        const double c = solver_->scale_coefficient(block_);
+        for (int k = 0; k < p; ++k) out[k] = c * r[k];
       }
     }
     return true;
@@ -283,6 +284,7 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   const int num_blocks = static_cast<int>(data->residual_blocks().size());
   const int num_robust = data->num_robust();
   models_.assign(num_blocks, BlockModel());
+  if (explicit_scales) scale_coefficients_.assign(num_blocks, 0.0);
   prior_sqrt_q_.assign(num_robust, 1.0);
   prior_g_.assign(num_robust, 0.0);
   scale_values_.assign(num_robust, 0.0);
@@ -324,8 +326,8 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   for (int i = 0; i < num_blocks; ++i) {
     const ResidualBlock& b = data->residual_blocks()[i];
     const bool with_scale = explicit_scales && b.robust_index >= 0;
-    std::vector<double*> blocks(b.parameter_values.begin(),
-                                b.parameter_values.end());
+    std::vector<double*> blocks(b.parameter_values,
+                                b.parameter_values + b.parameter_blocks.size());
     if (with_scale) blocks.push_back(&scale_values_[b.robust_index]);
     shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
                               nullptr, blocks);

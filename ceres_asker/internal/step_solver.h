@@ -100,6 +100,10 @@ class StepSolver : public ceres::EvaluationCallback {
 
   // Per residual block coefficients, set by the method before Compute().
   std::vector<BlockModel>& models() { return models_; }
+  // Explicit scales: the coefficient c_i of Δs_i in block i's model (the
+  // method sets it with the models; empty otherwise).
+  std::vector<double>& scale_coefficients() { return scale_coefficients_; }
+  double scale_coefficient(int block) const { return scale_coefficients_[block]; }
   // Explicit scales: √q_i and g_i of the scale prior, per robust block.
   std::vector<double>& scale_prior_sqrt_curvature() { return prior_sqrt_q_; }
   std::vector<double>& scale_prior_offset() { return prior_g_; }
@@ -210,6 +214,7 @@ class StepSolver : public ceres::EvaluationCallback {
   ceres::Solver::Options options_;
   std::unique_ptr<ceres::Problem> shadow_;
   std::vector<BlockModel> models_;
+  std::vector<double> scale_coefficients_;
   std::vector<double> prior_sqrt_q_;
   std::vector<double> prior_g_;
   std::vector<double> scale_values_;  // explicit scales: the s blocks
