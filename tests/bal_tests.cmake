@@ -27,3 +27,4 @@ out=$($b --input=$d/city.txt.bz2 --print_statistics --write_bal=$d/city.txt) && 
 echo \"$out\" | grep -q 'cameras 40, points [0-9]*, observations 2000[01];' && \
 test -s $d/city.txt; rc=$?; rm -rf $d; exit $rc")
 endif()
+ceres_asker_add_test(progress_test progress_test.cc LIBS ceres_asker_bal)

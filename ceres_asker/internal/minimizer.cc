@@ -206,10 +206,11 @@ bool Minimizer::EndIteration(IterationRecord* record) {
   if (options_.minimizer_progress_to_stdout) {
     std::printf(
         "%4d %-12s cost % .6e best % .6e f % .6e h % .3e lambda %.1e "
-        "filter %d  %.3fs\n",
+        "ls_iter %3d filter %d  %.3fs (total %.1fs)\n",
         record->iteration, StepKindToString(record->step_kind), record->cost,
         record->best_cost, record->f, record->h, record->lambda,
-        record->filter_size, record->iteration_time_in_seconds);
+        record->linear_solver_iterations, record->filter_size,
+        record->iteration_time_in_seconds, record->cumulative_time_in_seconds);
     std::fflush(stdout);
   }
   for (IterationCallback* callback : options_.callbacks) {
