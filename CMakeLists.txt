@@ -51,6 +51,7 @@ add_library(ceres_asker
   ceres_asker/internal/smooth_truncated_loss.cc
   ceres_asker/internal/solve.cc
   ceres_asker/internal/step_solver.cc
+  ceres_asker/internal/step_solver_shadow.cc
   ceres_asker/internal/summary.cc
   ceres_asker/internal/thread_pool.cc
   ceres_asker/internal/version.cc)

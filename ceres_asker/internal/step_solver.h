@@ -17,8 +17,13 @@
 // - ASKER, explicit scales:    α = ε = √(μ_f ω)/σ, β = 0, c = ∂/∂s of the
 //   scaled residual, and the quadratic model of μ_h h in (q, g).
 //
-// By default (Options::step_linear_solver = kNative, eliminated scales, no
-// bounds, a direct linear_solver_type) a NormalEquationsSolver solves the
+// Files, one per way of solving a step: step_solver.cc (what every path
+// shares, and the native path's glue), normal_equations_solver.cc (native,
+// direct), normal_equations_iterative.cc (native, conjugate gradients),
+// step_solver_shadow.cc (Ceres on the shadow problem).
+//
+// By default (Options::step_linear_solver = kNative, eliminated scales, and
+// a linear_solver_type it takes) a NormalEquationsSolver solves the
 // model straight from the ProblemData's buffers: one pass over the blocks
 // per step, no second copy of the Jacobian, and nothing below applies.
 //
@@ -190,6 +195,9 @@ class StepSolver : public ceres::EvaluationCallback {
   double scale_origin(int robust) const { return scale_origin_[robust]; }
 
  private:
+  // The shadow problem and the Solve options of the Ceres step path
+  // (step_solver_shadow.cc, with the Compute* of that path).
+  void BuildShadowProblem(const ceres::Problem& problem);
   void ComputeAmbientDelta();
   StepStatus ComputeOnce(double lambda, std::string* message);
   StepStatus ComputePersistent(double lambda, std::string* message);
@@ -235,7 +243,9 @@ class StepSolver : public ceres::EvaluationCallback {
   bool persistent_ = false;
   const BlockModeler* modeler_ = nullptr;
   double solve_lambda_ = 0.0;  // λ of the Solve in progress
-  std::unique_ptr<Steering> steering_;
+  // A Steering (step_solver_shadow.cc), held by its base class so that
+  // this header need not define it.
+  std::unique_ptr<ceres::IterationCallback> steering_;
   std::atomic<Phase> phase_{Phase::kIdle};
   std::atomic<int> offset_level_{0};
   // max |∇| of the model at the linearisation where Ceres refused a step.
