@@ -1,33 +1,81 @@
 #!/usr/bin/env python3
 """Applies the rule of docs/DEFAULT_STUDY.md (fixed before the runs) to the
-summaries benchmarks/default_study.sh wrote: usage default_study.py OUT_DIR."""
-import csv, statistics, sys
+summaries benchmarks/default_study.sh (ring scenes) or
+benchmarks/default_study_city.sh (BAL-like city scenes) wrote:
+
+  default_study.py OUT_DIR
+
+OUT_DIR holds one folder per seed, seed<N>/summary.csv (every seed<N>
+folder present is read). An instance counts only when all three of asker,
+asker_floor0 and asker_reference have a row for it; the others are listed."""
+import csv, glob, os, re, statistics, sys
+
+CANDIDATES = ("asker", "asker_floor0")
+REFERENCE = "asker_reference"
+METHODS = CANDIDATES + (REFERENCE,)
 
 out = sys.argv[1]
 rows = {}
-for seed in (1, 2, 3):
+seeds = sorted(int(re.fullmatch(r"seed(\d+)", os.path.basename(d)).group(1))
+               for d in glob.glob(os.path.join(out, "seed*"))
+               if re.fullmatch(r"seed(\d+)", os.path.basename(d))
+               and os.path.isfile(os.path.join(d, "summary.csv")))
+for seed in seeds:
     for r in csv.DictReader(open(f"{out}/seed{seed}/summary.csv")):
         rows[(seed, r["instance"], r["method"])] = float(r["cost_100"])
-insts = sorted({(s, i) for (s, i, m) in rows})
-print("instances", len(insts))
+all_insts = sorted({(s, i) for (s, i, m) in rows})
+insts = [(s, i) for (s, i) in all_insts if all((s, i, m) in rows for m in METHODS)]
+print("seeds", ",".join(map(str, seeds)), "; instances", len(insts))
+for (s, i) in sorted(set(all_insts) - set(insts)):
+    print(f"  incomplete (left out): seed {s} {i}:",
+          ",".join(m for m in METHODS if (s, i, m) in rows))
+if not insts:
+    sys.exit("no complete instance")
+
+
+def ratio(s, i, cand):
+    return rows[(s, i, cand)] / rows[(s, i, REFERENCE)] - 1
+
+
+def describe(ratios):
+    if len(ratios) >= 2:
+        q = statistics.quantiles(ratios, n=10)
+    else:
+        q = [ratios[0], ratios[0]]
+    return (f"mean {100*statistics.mean(ratios):+.3f} %, median {100*statistics.median(ratios):+.3f} %, "
+            f"min {100*min(ratios):+.3f} %, max {100*max(ratios):+.3f} %, "
+            f"10th/90th pct {100*q[0]:+.3f} / {100*q[-1]:+.3f} %")
+
+
 res = {}
-for cand in ("asker", "asker_floor0"):
-    ratios = []; at_or_below = 0
-    for (s, i) in insts:
-        ref = rows[(s, i, "asker_reference")]; c = rows[(s, i, cand)]
-        ratios.append(c / ref - 1)
-        at_or_below += c <= ref * (1 + 1e-6)
-    q = statistics.quantiles(ratios, n=10)
+for cand in CANDIDATES:
+    ratios = [ratio(s, i, cand) for (s, i) in insts]
+    at_or_below = sum(rows[(s, i, cand)] <= rows[(s, i, REFERENCE)] * (1 + 1e-6) for (s, i) in insts)
     res[cand] = (at_or_below, statistics.mean(ratios))
-    print(f"{cand}: at or below reference {at_or_below}/{len(insts)}; mean {100*statistics.mean(ratios):+.3f} %, median {100*statistics.median(ratios):+.3f} %, min {100*min(ratios):+.3f} %, max {100*max(ratios):+.3f} %, 10th/90th pct {100*q[0]:+.3f} / {100*q[-1]:+.3f} %")
+    print(f"{cand}: at or below reference {at_or_below}/{len(insts)}; {describe(ratios)}")
 better = sum(rows[(s,i,'asker')] < rows[(s,i,'asker_floor0')]*(1-1e-9) for (s,i) in insts)
 worse = sum(rows[(s,i,'asker')] > rows[(s,i,'asker_floor0')]*(1+1e-9) for (s,i) in insts)
 print(f"asker vs asker_floor0: lower on {better}, higher on {worse}, equal on {len(insts)-better-worse}")
-print("per outlier level (asker, asker_floor0 mean % vs reference):")
-for o in ("o10","o20","o30","o40","o50"):
-    for cand in ("asker","asker_floor0"):
-        r=[rows[(s,i,cand)]/rows[(s,i,'asker_reference')]-1 for (s,i) in insts if i.endswith(o)]
-        print(f"  {o} {cand}: {100*statistics.mean(r):+.3f} % (n={len(r)})", end="")
+
+outliers = sorted({re.search(r"-o(\w+)$", i).group(1) for (s, i) in insts},
+                  key=lambda o: float(o.replace("p", ".")))
+print("per outlier level (mean % vs reference; at or below reference):")
+for o in outliers:
+    for cand in CANDIDATES:
+        sel = [(s, i) for (s, i) in insts if i.endswith("-o" + o)]
+        r = [ratio(s, i, cand) for (s, i) in sel]
+        n_ok = sum(x <= 1e-6 for x in r)
+        print(f"  o{o} {cand}: {100*statistics.mean(r):+.3f} % ({n_ok}/{len(r)})", end="")
     print()
+sizes = sorted({re.sub(r"-o\w+$", "", i) for (s, i) in insts})
+if len(sizes) > 1:
+    print("per size (mean % vs reference; at or below reference):")
+    for z in sizes:
+        for cand in CANDIDATES:
+            sel = [(s, i) for (s, i) in insts if re.sub(r"-o\w+$", "", i) == z]
+            r = [ratio(s, i, cand) for (s, i) in sel]
+            n_ok = sum(x <= 1e-6 for x in r)
+            print(f"  {z} {cand}: {100*statistics.mean(r):+.3f} % ({n_ok}/{len(r)})", end="")
+        print()
 winner = max(res, key=lambda c: (res[c][0], -res[c][1]))
 print("rule picks:", winner)

@@ -2,8 +2,8 @@
 """Benchmark driver: runs bundle_adjuster for every instance x method.
 
 For each instance (the BAL problems Ladybug-49, Trafalgar-21, Trafalgar-39
-when present, and a set of synthetic scenes of growing size and outlier
-fraction) and each method it runs the example binary once, from the same
+when present, a set of synthetic ring scenes of growing size and outlier
+fraction, and any city scenes asked for with --city) and each method it runs the example binary once, from the same
 start, and collects
 
   OUT/traces/<instance>.<method>.csv  per-iteration trace (iteration, seconds,
@@ -21,6 +21,8 @@ Examples:
   python3 benchmarks/run_benchmarks.py --quick
   python3 benchmarks/run_benchmarks.py --skip_bal --methods=asker,irls
   python3 benchmarks/run_benchmarks.py --synthetic 20x2000x30,40x8000x40
+  python3 benchmarks/run_benchmarks.py --skip_bal --synthetic= \
+      --city 31843x4.1x650x30,36455x3.22x1736x30
 
 Only the Python standard library is needed. Exits non-zero (after showing
 the binary's stderr) if a run fails.
@@ -88,6 +90,37 @@ def synthetic_name(cameras, points, percent):
     return "synthetic-%d-%d-o%s" % (cameras, points, ("%g" % percent).replace(".", "p"))
 
 
+def parse_city(spec):
+    """'31843x4.1x650x30' -> [(31843, 4.1, 650.0, 30.0)]: city scenes
+    OBSERVATIONSxMEAN_TRACK_LENGTHxOBSERVATIONS_PER_CAMERAxOUTLIER_PERCENT."""
+    scenes = []
+    number = r"(\d+(?:\.\d+)?)"
+    for item in spec.split(","):
+        item = item.strip()
+        if not item:
+            continue
+        match = re.fullmatch(r"(\d+)x%sx%sx%s" % (number, number, number), item)
+        if match is None:
+            raise argparse.ArgumentTypeError(
+                "bad city scene '%s': expected OBSERVATIONSxTRACK_LENGTHxOBS_PER_CAMERAx"
+                "OUTLIER_PERCENT, e.g. 31843x4.1x650x30" % item)
+        observations = int(match.group(1))
+        track, per_camera, percent = (float(match.group(i)) for i in (2, 3, 4))
+        if observations < 3 or not 2.0 <= track <= 20.0 or per_camera <= 0.0 \
+                or not 0.0 <= percent < 100.0:
+            raise argparse.ArgumentTypeError(
+                "bad city scene '%s': need >= 3 observations, 2 <= track length <= 20, "
+                "observations per camera > 0, 0 <= outliers < 100 %%" % item)
+        scenes.append((observations, track, per_camera, percent))
+    return scenes
+
+
+def city_name(observations, track, per_camera, percent):
+    def g(x):
+        return ("%g" % x).replace(".", "p")
+    return "city-%d-t%s-c%s-o%s" % (observations, g(track), g(per_camera), g(percent))
+
+
 def split_method(label):
     """Label -> (binary method, extra flags). gnc5 -> ('gnc', ['--gnc_levels=5'])."""
     match = re.fullmatch(r"(gnc|moo)(\d+)", label)
@@ -117,11 +150,21 @@ def parse_args(argv):
     parser.add_argument("--synthetic", default=DEFAULT_SYNTHETIC,
                         help="comma-separated synthetic scenes CAMERASxPOINTSxOUTLIER_PERCENT "
                              "(empty: none)")
+    parser.add_argument("--city", default="",
+                        help="comma-separated city scenes (examples/bal/city_scene.h) "
+                             "OBSERVATIONSxTRACK_LENGTHxOBS_PER_CAMERAxOUTLIER_PERCENT, "
+                             "e.g. 31843x4.1x650x30 (empty: none)")
+    parser.add_argument("--city_perturbation_scale", type=float, default=1.0,
+                        help="city scenes: one factor on the generator's three initial-guess "
+                             "perturbations (camera rotation 0.01 rad, camera translation "
+                             "0.1 m, points 0.1 m)")
     parser.add_argument("--synthetic_noise", type=float, default=0.3,
-                        help="pixel noise (std) of the synthetic scenes")
-    parser.add_argument("--seed", type=int, default=42, help="seed of the synthetic scenes")
+                        help="pixel noise (std) of the synthetic and city scenes")
+    parser.add_argument("--seed", type=int, default=42,
+                        help="seed of the synthetic and city scenes")
     parser.add_argument("--quick", action="store_true",
-                        help="smoke run: 10 iterations, only the smallest synthetic scene, no BAL")
+                        help="smoke run: 10 iterations, only the smallest synthetic scene "
+                             "(and the smallest city scene, if any), no BAL")
     parser.add_argument("--skip_bal", action="store_true", help="run no BAL instance")
     parser.add_argument("--instances", default="",
                         help="comma-separated instance names to run (default: all)")
@@ -143,6 +186,12 @@ def parse_args(argv):
         args.scenes = parse_synthetic(args.synthetic)
     except argparse.ArgumentTypeError as e:
         parser.error(str(e))
+    try:
+        args.city_scenes = parse_city(args.city)
+    except argparse.ArgumentTypeError as e:
+        parser.error(str(e))
+    if not (args.city_perturbation_scale >= 0.0):
+        parser.error("--city_perturbation_scale must be >= 0")
     args.method_list = [m.strip() for m in args.methods.split(",") if m.strip()]
     if not args.method_list:
         parser.error("--methods is empty")
@@ -158,6 +207,8 @@ def parse_args(argv):
         args.skip_bal = True
         if args.scenes:
             args.scenes = [min(args.scenes, key=lambda s: (s[0] * s[1], s[2]))]
+        if args.city_scenes:
+            args.city_scenes = [min(args.city_scenes, key=lambda s: (s[0], s[3]))]
     if args.num_iterations < 0:
         parser.error("--num_iterations must be >= 0")
     if args.num_threads < 1:
@@ -168,7 +219,7 @@ def parse_args(argv):
 
 
 def collect_instances(args):
-    """[(name, [flags])] in run order: BAL first, then synthetic."""
+    """[(name, [flags])] in run order: BAL first, then synthetic, then city."""
     instances = []
     if args.skip_bal:
         log("BAL instances skipped (--skip_bal%s)" % (" / --quick" if args.quick else ""))
@@ -190,6 +241,24 @@ def collect_instances(args):
             "--synthetic_noise=%g" % args.synthetic_noise,
             "--seed=%d" % args.seed,
         ]))
+    k = args.city_perturbation_scale
+    for observations, track, per_camera, percent in args.city_scenes:
+        flags = [
+            "--synthetic_scene=city",
+            "--city_observations=%d" % observations,
+            "--city_track_length=%g" % track,
+            "--city_observations_per_camera=%g" % per_camera,
+            "--synthetic_outliers=%g" % (percent / 100.0),
+            "--synthetic_noise=%g" % args.synthetic_noise,
+            "--seed=%d" % args.seed,
+        ]
+        if k != 1.0:  # the binary's defaults otherwise (an older binary needs no new flag)
+            flags += [
+                "--city_camera_rotation_perturbation=%.10g" % (0.01 * k),
+                "--city_camera_translation_perturbation=%.10g" % (0.1 * k),
+                "--city_point_perturbation=%.10g" % (0.1 * k),
+            ]
+        instances.append((city_name(observations, track, per_camera, percent), flags))
     if args.instance_filter:
         known = {name for name, _ in instances}
         for name in sorted(args.instance_filter - known):
@@ -300,6 +369,7 @@ def main(argv=None):
         "num_threads": args.num_threads,
         "methods": args.method_list,
         "instances": [name for name, _ in instances],
+        "city_perturbation_scale": args.city_perturbation_scale,
         "runs": [],
     }
     extra = shlex.split(args.extra)
