@@ -657,6 +657,97 @@ TEST(NormalEquationsSolver, SchurJacobiNeedsFewerIterationsThanIdentity) {
   EXPECT_LT(iterations[1], iterations[0]);
 }
 
+// One conjugate-gradient iteration from x₀ = 0 gives x₁ = (rᵀz / zᵀS z) z
+// with z = M⁻¹ b: so the reduced part of a one-iteration step checks the
+// implicit product S against the explicit reduced matrix (built densely
+// here from the dense system: S = H_FF + D_F − H_FE (H_EE + D_E)⁻¹ H_EF),
+// the reduced right-hand side, and each preconditioner M against its
+// definition (IDENTITY: I; JACOBI: the block diagonal of H_FF + D_F;
+// SCHUR_JACOBI: the block diagonal of S).
+TEST(NormalEquationsSolver, OneConjugateGradientIterationMatchesTheExplicitReducedSystem) {
+  BaLike<9> ba(true);
+  ProblemData data(ba.problem, 2);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  std::mt19937 rng(23);
+  const auto models = RandomModels(static_cast<int>(data.residual_blocks().size()), &rng);
+  const DenseSystem sys = AssembleDense(&ba.problem, data, models);
+  const double lambda = 1e-2, floor = 1e-3;
+  const int n = data.tangent_size();
+  // Which tangent coordinates are eliminated (the points) and the reduced
+  // blocks (cameras, in tangent order).
+  std::vector<char> eliminated(n, 0);
+  std::vector<std::pair<int, int>> reduced_blocks;  // (offset, size)
+  for (const ParameterBlock& p : data.parameters()) {
+    if (p.constant) continue;
+    bool is_point = false;
+    for (int j = 0; j < BaLike<9>::kPoints; ++j) is_point |= p.values == ba.point(j);
+    if (is_point) {
+      for (int k = 0; k < p.tangent_size; ++k) eliminated[p.tangent_offset + k] = 1;
+    } else {
+      reduced_blocks.emplace_back(p.tangent_offset, p.tangent_size);
+    }
+  }
+  std::sort(reduced_blocks.begin(), reduced_blocks.end());
+  std::vector<int> e_idx, f_idx;
+  for (int k = 0; k < n; ++k) (eliminated[k] ? e_idx : f_idx).push_back(k);
+  Eigen::MatrixXd K = sys.H;
+  for (int k = 0; k < n; ++k) K(k, k) += std::max(lambda, floor * sys.H(k, k));
+  auto sub = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
+    Eigen::MatrixXd m(rows.size(), cols.size());
+    for (size_t r = 0; r < rows.size(); ++r) {
+      for (size_t c = 0; c < cols.size(); ++c) m(r, c) = K(rows[r], cols[c]);
+    }
+    return m;
+  };
+  const Eigen::MatrixXd kee = sub(e_idx, e_idx), kef = sub(e_idx, f_idx), kff = sub(f_idx, f_idx);
+  Eigen::VectorXd ge(e_idx.size()), gf(f_idx.size());
+  for (size_t r = 0; r < e_idx.size(); ++r) ge[r] = sys.g[e_idx[r]];
+  for (size_t r = 0; r < f_idx.size(); ++r) gf[r] = sys.g[f_idx[r]];
+  const Eigen::MatrixXd kee_inv = kee.inverse();
+  const Eigen::MatrixXd S = kff - kef.transpose() * kee_inv * kef;
+  const Eigen::VectorXd b = -(gf - kef.transpose() * kee_inv * ge);
+  // Block diagonals (in f_idx order, which is the reduced blocks' order).
+  auto block_diagonal_inverse = [&](const Eigen::MatrixXd& m) {
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(m.rows(), m.cols());
+    int at = 0;
+    for (const auto& [offset, size] : reduced_blocks) {
+      out.block(at, at, size, size) = m.block(at, at, size, size).inverse();
+      at += size;
+    }
+    return out;
+  };
+  for (ceres::PreconditionerType p : {ceres::IDENTITY, ceres::JACOBI, ceres::SCHUR_JACOBI}) {
+    SCOPED_TRACE(ceres::PreconditionerTypeToString(p));
+    const Eigen::MatrixXd minv =
+        p == ceres::IDENTITY ? Eigen::MatrixXd::Identity(S.rows(), S.cols())
+        : p == ceres::JACOBI ? block_diagonal_inverse(kff)
+                             : block_diagonal_inverse(S);
+    const Eigen::VectorXd z = minv * b;
+    const Eigen::VectorXd expected = (b.dot(z) / z.dot(S * z)) * z;
+    NormalEquationsSolver::IterativeOptions o;
+    o.preconditioner = p;
+    o.eta = 0.0;
+    o.min_num_iterations = 1;
+    o.max_num_iterations = 1;
+    o.min_blocks_per_product_thread = 1;
+    NormalEquationsSolver solver(data, true, ba.Ordering(true).get(), &o);
+    ASSERT_TRUE(solver.ok()) << solver.error();
+    const NativeStep step = SolveNative(&solver, data, models, lambda, floor);
+    ASSERT_TRUE(step.ok) << step.message;
+    EXPECT_EQ(solver.last_linear_solver_iterations(), 1);
+    Eigen::VectorXd got(f_idx.size());
+    for (size_t r = 0; r < f_idx.size(); ++r) got[r] = step.delta[f_idx[r]];
+    EXPECT_LT((got - expected).norm(), 1e-10 * expected.norm())
+        << "got " << got.transpose().head(6) << "\nexpected " << expected.transpose().head(6);
+    // And the eliminated part is the back-substitution of that reduced step.
+    Eigen::VectorXd de(e_idx.size());
+    for (size_t r = 0; r < e_idx.size(); ++r) de[r] = step.delta[e_idx[r]];
+    const Eigen::VectorXd expected_e = -kee_inv * (ge + kef * got);
+    EXPECT_LT((de - expected_e).norm(), 1e-10 * expected_e.norm());
+  }
+}
+
 // The reference's Jacobian really is ProblemData's (J P) in its column
 // layout: a guard on the test itself.
 TEST(NormalEquationsSolver, DenseReferenceUsesTheProblemDataLayout) {
