@@ -149,118 +149,11 @@ void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
   }
 }
 
-template <int kP, int kE, int kF>
-void NormalEquationsSolver::ApplyEliminated(int e, const double* x,
-                                            ThreadScratch* s) const {
+template <int kF>
+void NormalEquationsSolver::AddReducedProduct(const ResidualBlock& b, int p,
+                                              const double* x, double* ambient,
+                                              double* q) const {
   const std::vector<ParameterBlock>& params = data_.parameters();
-  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
-  const int n = kE > 0 ? kE : e_size_[e];
-  const ParameterBlock& pe = params[e_param_[e]];
-  const double* Einv = e_matrices_.data() + e_matrix_offset_[e];
-  // z = Ãᵀ_E Ã_F x (tangent of e), then w = E⁻¹ z.
-  double* z = s->inverse.data();
-  double* w = z + n;
-  double* t = s->step.data();
-  double* ambient = s->ambient.data();
-  std::fill(z, z + n, 0.0);
-  const int first = e_rows_start_[e], last = e_rows_start_[e + 1];
-  auto slot_of_e = [&](const ResidualBlock& b) {
-    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
-      if (role_[b.parameter_blocks[k]] == kEliminated) return static_cast<int>(k);
-    }
-    return -1;
-  };
-  // t = α² M² u, in place of u.
-  auto weigh = [&](int i, const double* u, int p, double* out) {
-    const BlockModel& m = (*models_)[i];
-    const double* r = data_.residuals(i);
-    const double r2 = data_.squared_norm(i);
-    double ru = 0.0;
-    for (int row = 0; row < p; ++row) ru += r[row] * u[row];
-    const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * ru : 0.0;
-    const double alpha2 = m.alpha * m.alpha;
-    for (int row = 0; row < p; ++row) out[row] = alpha2 * (u[row] - c * r[row]);
-  };
-
-  for (int k = first; k < last; ++k) {
-    const int i = e_rows_[k];
-    const ResidualBlock& b = blocks[i];
-    const int p = kP > 0 ? kP : b.num_residuals;
-    double* q = s->row_products.data() + static_cast<size_t>(k - first) * max_residuals_;
-    std::fill(q, q + p, 0.0);
-    for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
-      const int j = b.parameter_blocks[slot];
-      if (role_[j] != kReduced) continue;
-      const ParameterBlock& pf = params[j];
-      const double* d = x + f_offset_[index_[j]];
-      if (pf.manifold != nullptr) {
-        std::fill(ambient, ambient + pf.size, 0.0);
-        AddProduct<0>(data_.plus_jacobian(j), d, pf.size, pf.tangent_size, ambient);
-        AddProduct<0>(b.jacobian_pointers[slot], ambient, p, pf.size, q);
-      } else {
-        AddProduct<kF>(b.jacobian_pointers[slot], d, p, pf.size, q);
-      }
-    }
-    weigh(i, q, p, t);
-    const double* Je = b.jacobian_pointers[slot_of_e(b)];
-    if (pe.manifold != nullptr) {
-      std::fill(ambient, ambient + pe.size, 0.0);
-      AddTransposedProduct<0>(Je, t, p, pe.size, ambient);
-      const double* P = data_.plus_jacobian(e_param_[e]);
-      AddTransposedProduct<0>(P, ambient, pe.size, n, z);
-    } else {
-      AddTransposedProduct<kE>(Je, t, p, n, z);
-    }
-  }
-  for (int r = 0; r < n; ++r) {
-    double sum = 0.0;
-    for (int c = 0; c < n; ++c) sum += Einv[r * n + c] * z[c];
-    w[r] = sum;
-  }
-  // The rows' Ãᵀ_F (Ã_F x − Ã_E w).
-  for (int k = first; k < last; ++k) {
-    const int i = e_rows_[k];
-    const ResidualBlock& b = blocks[i];
-    const int p = kP > 0 ? kP : b.num_residuals;
-    double* q = s->row_products.data() + static_cast<size_t>(k - first) * max_residuals_;
-    const double* Je = b.jacobian_pointers[slot_of_e(b)];
-    for (int row = 0; row < p; ++row) q[row] = -q[row];
-    if (pe.manifold != nullptr) {
-      std::fill(ambient, ambient + pe.size, 0.0);
-      AddProduct<0>(data_.plus_jacobian(e_param_[e]), w, pe.size, n, ambient);
-      AddProduct<0>(Je, ambient, p, pe.size, q);
-    } else {
-      AddProduct<kE>(Je, w, p, n, q);
-    }
-    // q = Ã_E w − Ã_F x (unweighted): t = −α² M² (Ã_F x − Ã_E w).
-    weigh(i, q, p, t);
-    for (int row = 0; row < p; ++row) t[row] = -t[row];
-    for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
-      const int j = b.parameter_blocks[slot];
-      if (role_[j] != kReduced) continue;
-      const ParameterBlock& pf = params[j];
-      double* out = s->product.data() + f_offset_[index_[j]];
-      if (pf.manifold != nullptr) {
-        std::fill(ambient, ambient + pf.size, 0.0);
-        AddTransposedProduct<0>(b.jacobian_pointers[slot], t, p, pf.size, ambient);
-        AddTransposedProduct<0>(data_.plus_jacobian(j), ambient, pf.size,
-                                pf.tangent_size, out);
-      } else {
-        AddTransposedProduct<kF>(b.jacobian_pointers[slot], t, p, pf.size, out);
-      }
-    }
-  }
-}
-
-void NormalEquationsSolver::ApplyFree(int i, const double* x,
-                                      ThreadScratch* s) const {
-  const std::vector<ParameterBlock>& params = data_.parameters();
-  const ResidualBlock& b = data_.residual_blocks()[i];
-  const int p = b.num_residuals;
-  double* q = s->row_products.data();
-  double* t = s->step.data();
-  double* ambient = s->ambient.data();
-  std::fill(q, q + p, 0.0);
   for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
     const int j = b.parameter_blocks[slot];
     if (role_[j] != kReduced) continue;
@@ -271,31 +164,118 @@ void NormalEquationsSolver::ApplyFree(int i, const double* x,
       AddProduct<0>(data_.plus_jacobian(j), d, pf.size, pf.tangent_size, ambient);
       AddProduct<0>(b.jacobian_pointers[slot], ambient, p, pf.size, q);
     } else {
-      AddProduct<0>(b.jacobian_pointers[slot], d, p, pf.size, q);
+      AddProduct<kF>(b.jacobian_pointers[slot], d, p, pf.size, q);
     }
   }
-  const BlockModel& m = (*models_)[i];
-  const double* r = data_.residuals(i);
-  const double r2 = data_.squared_norm(i);
-  double rq = 0.0;
-  for (int row = 0; row < p; ++row) rq += r[row] * q[row];
-  const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * rq : 0.0;
-  const double alpha2 = m.alpha * m.alpha;
-  for (int row = 0; row < p; ++row) t[row] = alpha2 * (q[row] - c * r[row]);
+}
+
+template <int kF>
+void NormalEquationsSolver::AddReducedTransposedProduct(const ResidualBlock& b, int p,
+                                                        const double* t, double* ambient,
+                                                        double* product) const {
+  const std::vector<ParameterBlock>& params = data_.parameters();
   for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
     const int j = b.parameter_blocks[slot];
     if (role_[j] != kReduced) continue;
     const ParameterBlock& pf = params[j];
-    double* out = s->product.data() + f_offset_[index_[j]];
+    double* out = product + f_offset_[index_[j]];
     if (pf.manifold != nullptr) {
       std::fill(ambient, ambient + pf.size, 0.0);
       AddTransposedProduct<0>(b.jacobian_pointers[slot], t, p, pf.size, ambient);
-      AddTransposedProduct<0>(data_.plus_jacobian(j), ambient, pf.size,
-                              pf.tangent_size, out);
+      AddTransposedProduct<0>(data_.plus_jacobian(j), ambient, pf.size, pf.tangent_size,
+                              out);
     } else {
-      AddTransposedProduct<0>(b.jacobian_pointers[slot], t, p, pf.size, out);
+      AddTransposedProduct<kF>(b.jacobian_pointers[slot], t, p, pf.size, out);
     }
   }
+}
+
+void NormalEquationsSolver::WeighRow(int i, const double* u, int p,
+                                     double* out) const {
+  const BlockModel& m = (*models_)[i];
+  const double* r = data_.residuals(i);
+  const double r2 = data_.squared_norm(i);
+  double ru = 0.0;
+  for (int row = 0; row < p; ++row) ru += r[row] * u[row];
+  const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * ru : 0.0;
+  const double alpha2 = m.alpha * m.alpha;
+  for (int row = 0; row < p; ++row) out[row] = alpha2 * (u[row] - c * r[row]);
+}
+
+template <int kP, int kE, int kF>
+void NormalEquationsSolver::ApplyEliminated(int e, const double* x,
+                                            ThreadScratch* s) const {
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+  const int n = kE > 0 ? kE : e_size_[e];
+  const ParameterBlock& pe = data_.parameters()[e_param_[e]];
+  const double* Einv = e_matrices_.data() + e_matrix_offset_[e];
+  const double* P = pe.manifold != nullptr ? data_.plus_jacobian(e_param_[e]) : nullptr;
+  // z = Ãᵀ_E Ã_F x (tangent of e), then w = E⁻¹ z.
+  double* z = s->inverse.data();
+  double* w = z + n;
+  double* t = s->step.data();
+  double* ambient = s->ambient.data();
+  std::fill(z, z + n, 0.0);
+  const int first = e_rows_start_[e], last = e_rows_start_[e + 1];
+  auto jacobian_of_e = [&](const ResidualBlock& b) -> const double* {
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      if (role_[b.parameter_blocks[k]] == kEliminated) return b.jacobian_pointers[k];
+    }
+    return nullptr;
+  };
+
+  for (int k = first; k < last; ++k) {
+    const int i = e_rows_[k];
+    const ResidualBlock& b = blocks[i];
+    const int p = kP > 0 ? kP : b.num_residuals;
+    double* q = s->row_products.data() + static_cast<size_t>(k - first) * max_residuals_;
+    std::fill(q, q + p, 0.0);
+    AddReducedProduct<kF>(b, p, x, ambient, q);
+    WeighRow(i, q, p, t);
+    const double* Je = jacobian_of_e(b);
+    if (P != nullptr) {
+      std::fill(ambient, ambient + pe.size, 0.0);
+      AddTransposedProduct<0>(Je, t, p, pe.size, ambient);
+      AddTransposedProduct<0>(P, ambient, pe.size, n, z);
+    } else {
+      AddTransposedProduct<kE>(Je, t, p, n, z);
+    }
+  }
+  for (int r = 0; r < n; ++r) {
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) sum += Einv[r * n + c] * z[c];
+    // −w: the second pass adds Ã_E (−w) to the stored Ã_F x.
+    w[r] = -sum;
+  }
+  // The rows' Ãᵀ_F (Ã_F x − Ã_E w).
+  for (int k = first; k < last; ++k) {
+    const int i = e_rows_[k];
+    const ResidualBlock& b = blocks[i];
+    const int p = kP > 0 ? kP : b.num_residuals;
+    double* q = s->row_products.data() + static_cast<size_t>(k - first) * max_residuals_;
+    const double* Je = jacobian_of_e(b);
+    if (P != nullptr) {
+      std::fill(ambient, ambient + pe.size, 0.0);
+      AddProduct<0>(P, w, pe.size, n, ambient);
+      AddProduct<0>(Je, ambient, p, pe.size, q);
+    } else {
+      AddProduct<kE>(Je, w, p, n, q);
+    }
+    WeighRow(i, q, p, t);
+    AddReducedTransposedProduct<kF>(b, p, t, ambient, s->product.data());
+  }
+}
+
+void NormalEquationsSolver::ApplyFree(int i, const double* x,
+                                      ThreadScratch* s) const {
+  const ResidualBlock& b = data_.residual_blocks()[i];
+  const int p = b.num_residuals;
+  double* q = s->row_products.data();
+  double* t = s->step.data();
+  std::fill(q, q + p, 0.0);
+  AddReducedProduct<0>(b, p, x, s->ambient.data(), q);
+  WeighRow(i, q, p, t);
+  AddReducedTransposedProduct<0>(b, p, t, s->ambient.data(), s->product.data());
 }
 
 }  // namespace internal

@@ -147,6 +147,15 @@ class NormalEquationsSolver {
   template <int kP, int kE, int kF>
   void ApplyEliminated(int e, const double* x, ThreadScratch* s) const;
   void ApplyFree(int block, const double* x, ThreadScratch* s) const;
+  // q += Σ_F J_F P_F x_F over block b's reduced parameter blocks, and
+  // product_F += P_Fᵀ J_Fᵀ t; out = α² M² u (the block's model weight).
+  template <int kF>
+  void AddReducedProduct(const ResidualBlock& b, int p, const double* x,
+                         double* ambient, double* q) const;
+  template <int kF>
+  void AddReducedTransposedProduct(const ResidualBlock& b, int p, const double* t,
+                                   double* ambient, double* product) const;
+  void WeighRow(int block, const double* u, int p, double* out) const;
   // y = M⁻¹ x with the inverted diagonal blocks.
   void ApplyPreconditioner(const double* x, double* y) const;
 
