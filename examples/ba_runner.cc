@@ -113,6 +113,11 @@ bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
   options.solver_options.function_tolerance = run.function_tolerance;
   options.solver_options.gradient_tolerance = 0.0;
   options.solver_options.parameter_tolerance = 0.0;
+  options.callbacks = run.callbacks;
+  if (run.method == "drop_in" && !run.callbacks.empty()) {
+    *error = "callbacks are not passed to method drop_in";
+    return false;
+  }
 
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;

@@ -47,6 +47,9 @@ struct BaRunOptions {
   double relative_damping_floor = 1e-8;
   // See ceres_asker::Options::step_linear_solver.
   StepLinearSolver step_linear_solver = StepLinearSolver::kNative;
+  // Not owned; called after every iteration of ceres_asker::Solve (e.g. an
+  // interrupt check). Not passed to the drop_in method.
+  std::vector<IterationCallback*> callbacks;
 };
 
 struct BaRunResult {

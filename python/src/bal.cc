@@ -101,99 +101,18 @@ std::shared_ptr<bal::BalProblem> MakeProblem(const DoubleArray& cameras,
   return problem;
 }
 
-// bal::RunBundleAdjustment with an interrupt check among the callbacks: the
-// same options, problem, ordering and inlier counts, step for step (the
-// tests compare the two on generated scenes). BaRunOptions has no callbacks
-// field, hence this mirror; "drop_in" is not offered.
+// bal::RunBundleAdjustment with the interrupt check among its callbacks;
+// "drop_in" is not offered.
 bool RunInterruptible(const bal::BaRunOptions& run, bal::BalProblem* problem,
                       ceres_asker::IterationCallback* check,
                       bal::BaRunResult* result, std::string* error) {
-  using ceres_asker::Options;
-  if (!bal::ValidateRunOptions(run, error)) return false;
   if (run.method == "drop_in") {
     *error = "method 'drop_in' is not offered from Python";
     return false;
   }
-  std::unique_ptr<ceres::LossFunction> loss =
-      bal::MakeLoss(run.loss, run.tau, error);
-  Options options = run.method == "asker_reference" ? Options::Reference()
-                    : run.method == "asker_paper"   ? Options::Paper()
-                                                    : Options();
-  if (run.method != "asker_reference" && run.method != "asker_paper") {
-    ceres_asker::StringToMethod(run.method, &options.method);
-  }
-  options.max_num_iterations = run.num_iterations;
-  options.gnc_levels = run.gnc_levels;
-  options.minimizer_progress_to_stdout = run.progress;
-  options.function_tolerance = run.function_tolerance;
-  options.relative_damping_floor = run.relative_damping_floor;
-  options.step_linear_solver = run.step_linear_solver;
-  if (run.final_irls_iterations >= 0) {
-    options.final_irls_iterations = run.final_irls_iterations;
-  }
-  if (run.half_h >= 0) options.half_h_in_step = run.half_h != 0;
-  if (run.initial_lambda > 0.0) options.initial_lambda = run.initial_lambda;
-  if (run.initial_weight_floor >= 0.0) {
-    options.initial_weight_floor = run.initial_weight_floor;
-  }
-  options.solver_options.linear_solver_type = run.linear_solver;
-  options.solver_options.num_threads = run.num_threads;
-  options.solver_options.function_tolerance = run.function_tolerance;
-  options.solver_options.gradient_tolerance = 0.0;
-  options.solver_options.parameter_tolerance = 0.0;
-  options.callbacks.push_back(check);
-
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem ceres_problem(problem_options);
-  bal::BuildProblem(run.camera_model, problem, loss.get(), &ceres_problem);
-  if (run.fix_intrinsics && run.camera_model == bal::CameraModel::kBal) {
-    for (int i = 0; i < problem->num_cameras(); ++i) {
-      ceres_problem.SetManifold(problem->mutable_camera(i),
-                                new ceres::SubsetManifold(9, {6, 7, 8}));
-    }
-  }
-  if (run.linear_solver == ceres::SPARSE_SCHUR ||
-      run.linear_solver == ceres::DENSE_SCHUR ||
-      run.linear_solver == ceres::ITERATIVE_SCHUR) {
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (int j = 0; j < problem->num_points(); ++j) {
-      ordering->AddElementToGroup(problem->mutable_point(j), 0);
-    }
-    for (int i = 0; i < problem->num_cameras(); ++i) {
-      ordering->AddElementToGroup(problem->mutable_camera(i), 1);
-    }
-    options.solver_options.linear_solver_ordering = ordering;
-  }
-  std::string invalid;
-  if (!options.IsValid(&invalid)) {
-    *error = invalid;
-    return false;
-  }
-
-  constexpr double kConvexFraction = 0.577;  // as ba_runner counts them
-  std::vector<double> norms;
-  bal::ComputeResidualNorms(run.camera_model, *problem, &norms);
-  result->initial_inliers_convex =
-      bal::InlierFraction(norms, kConvexFraction * run.tau);
-  result->initial_inliers = bal::InlierFraction(norms, run.tau);
-  const auto start = std::chrono::steady_clock::now();
-  ceres_asker::Solve(options, &ceres_problem, &result->summary);
-  result->seconds = std::chrono::duration<double>(
-                        std::chrono::steady_clock::now() - start)
-                        .count();
-  if (result->summary.termination_type == ceres::FAILURE &&
-      result->summary.initial_cost < 0.0) {
-    *error = result->summary.message;
-    return false;
-  }
-  result->initial_cost = result->summary.initial_cost;
-  result->final_cost = result->summary.final_cost;
-  bal::ComputeResidualNorms(run.camera_model, *problem, &norms);
-  result->final_inliers_convex =
-      bal::InlierFraction(norms, kConvexFraction * run.tau);
-  result->final_inliers = bal::InlierFraction(norms, run.tau);
-  return true;
+  bal::BaRunOptions with_check = run;
+  with_check.callbacks.push_back(check);
+  return bal::RunBundleAdjustment(with_check, problem, result, error);
 }
 
 // reference = true runs bal::RunBundleAdjustment itself (no interrupt check):
