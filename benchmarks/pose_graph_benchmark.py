@@ -421,8 +421,12 @@ def main():
             continue
         datasets.append(dataset)
         ref_csv = os.path.join(runner.work, f"{dataset}.reference.csv")
+        # The reference always by sparse Cholesky: CGNR's inexact steps stop
+        # a little short of the optimum, which would move the yardstick.
+        ref_common = [f for f in common if not f.startswith(("--linear_solver=",
+                                                               "--preconditioner=", "--eta="))]
         ref = runner.solver_run(inp + ["--method=l2", "--outlier_fraction=0",
-                                       f"--write_reference={ref_csv}"] + common)
+                                       f"--write_reference={ref_csv}"] + ref_common)
         if "error" in ref or not os.path.exists(ref_csv):
             print(f"  {dataset}: no reference, skipped", file=sys.stderr)
             datasets.pop()
