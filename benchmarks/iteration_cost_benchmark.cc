@@ -27,7 +27,6 @@
 // step: a step Ceres rejects costs it no Jacobian evaluation, while ASKER
 // keeps almost every step, so both figures matter.
 #include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -177,28 +176,23 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\nSeconds per iteration (median), and the ratio to plain Ceres\n");
-    std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
-                "asker", "ratio", "asker_shadow", "ratio");
-    Table(seconds_per_iteration_);
-    std::printf("\nSeconds per kept step (median), and the ratio to plain Ceres\n");
-    std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
-                "asker", "ratio", "asker_shadow", "ratio");
-    Table(seconds_per_accepted_);
+    Table("Seconds per iteration (median), and the ratio to plain Ceres",
+          seconds_per_iteration_);
+    Table("Seconds per kept step (median), and the ratio to plain Ceres",
+          seconds_per_accepted_);
     if (g_linear_solver == ceres::ITERATIVE_SCHUR) {
-      std::printf("\nSeconds per conjugate-gradient iteration (median), and the ratio\n");
-      std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
-                  "asker", "ratio", "asker_shadow", "ratio");
-      Table(seconds_per_cg_iteration_);
-      std::printf("\nLinear-solver seconds per conjugate-gradient iteration (median), and the ratio\n");
-      std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres",
-                  "asker", "ratio", "asker_shadow", "ratio");
-      Table(linear_seconds_per_cg_iteration_);
+      Table("Seconds per conjugate-gradient iteration (median), and the ratio",
+            seconds_per_cg_iteration_);
+      Table("Linear-solver seconds per conjugate-gradient iteration (median), and the ratio",
+            linear_seconds_per_cg_iteration_);
     }
   }
 
  private:
-  static void Table(const std::map<std::string, double>& values) {
+  static void Table(const char* title, const std::map<std::string, double>& values) {
+    std::printf("\n%s\n", title);
+    std::printf("%-28s %10s %10s %7s %12s %7s\n", "problem/threads", "ceres", "asker",
+                "ratio", "asker_shadow", "ratio");
     for (const auto& [name, ceres_value] : values) {
       if (name.rfind("ceres/", 0) != 0) continue;
       const std::string key = name.substr(6);
@@ -233,17 +227,14 @@ int main(int argc, char** argv) {
     } else if (arg.rfind("--iterations=", 0) == 0) {
       g_iterations = std::stoi(arg.substr(13));
     } else if (arg.rfind("--linear_solver=", 0) == 0) {
-      std::string type = arg.substr(16);
-      for (char& c : type) c = static_cast<char>(std::toupper(c));
-      if (!ceres::StringToLinearSolverType(type, &g_linear_solver)) {
-        std::fprintf(stderr, "unknown --linear_solver=%s\n", arg.substr(16).c_str());
+      // Ceres' StringTo*Type upper-case their argument themselves.
+      if (!ceres::StringToLinearSolverType(arg.substr(16), &g_linear_solver)) {
+        std::fprintf(stderr, "unknown %s\n", arg.c_str());
         return 2;
       }
     } else if (arg.rfind("--preconditioner=", 0) == 0) {
-      std::string type = arg.substr(17);
-      for (char& c : type) c = static_cast<char>(std::toupper(c));
-      if (!ceres::StringToPreconditionerType(type, &g_preconditioner)) {
-        std::fprintf(stderr, "unknown --preconditioner=%s\n", arg.substr(17).c_str());
+      if (!ceres::StringToPreconditionerType(arg.substr(17), &g_preconditioner)) {
+        std::fprintf(stderr, "unknown %s\n", arg.c_str());
         return 2;
       }
     } else if (arg.rfind("--city_observations=", 0) == 0) {
