@@ -1025,6 +1025,9 @@ struct SceneSetup {
   ceres::PreconditionerType preconditioner = ceres::JACOBI;
   double eta = 1e-1;
   int max_linear_solver_iterations = 500;
+  bool dynamic_sparsity = false;
+  // residual_blocks_for_subset_preconditioner = every residual block.
+  bool subset_of_all_blocks = false;
   // Camera 0 and point 0 held constant: no gauge freedom left, so the
   // steps are well conditioned and native and Ceres agree to round-off.
   // With the 7-dof gauge of bundle adjustment and λ down to 1e-8 the Schur
@@ -1096,6 +1099,13 @@ SceneRun RunScene(Method method, StepLinearSolver step_solver, const SceneSetup&
   options.solver_options.preconditioner_type = setup.preconditioner;
   options.solver_options.eta = setup.eta;
   options.solver_options.max_linear_solver_iterations = setup.max_linear_solver_iterations;
+  options.solver_options.dynamic_sparsity = setup.dynamic_sparsity;
+  if (setup.subset_of_all_blocks) {
+    std::vector<ceres::ResidualBlockId> ids;
+    problem.GetResidualBlocks(&ids);
+    options.solver_options.residual_blocks_for_subset_preconditioner.insert(ids.begin(),
+                                                                            ids.end());
+  }
   if (setup.points_first_ordering || setup.bad_ordering) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (int j = 0; j < bal.num_points(); ++j) {
@@ -1293,6 +1303,13 @@ TEST(NativeStepLinearSolver, FallsBackToCeresWhereItDoesNotApply) {
     s.linear_solver = ceres::DENSE_QR;
     EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "DENSE_QR";
   }
+  {
+    SceneSetup s;
+    s.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+    s.points_first_ordering = false;
+    s.dynamic_sparsity = true;
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kCeres) << "dynamic_sparsity";
+  }
   for (ceres::PreconditionerType p : {ceres::CLUSTER_JACOBI, ceres::CLUSTER_TRIDIAGONAL}) {
     SceneSetup s;
     s.linear_solver = ceres::ITERATIVE_SCHUR;
@@ -1356,6 +1373,30 @@ TEST(NativeStepLinearSolver, AgreesWithCeresStepsForCgnr) {
   s.iterations = 12;
   s.max_linear_solver_iterations = 2000;
   EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, 1e-6, 1e-4));
+}
+
+// CGNR with SUBSET (Ceres' path): the user's residual blocks are named in
+// residual_blocks_for_subset_preconditioner and must reach the shadow
+// problem as its own blocks. With every block in the subset the
+// preconditioner is the damped normal matrix itself, CG is exact in one
+// iteration, and the run is the direct solver's.
+TEST(NativeStepLinearSolver, TheSubsetPreconditionerSeesTheUsersBlocks) {
+  SceneSetup direct;
+  direct.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  direct.points_first_ordering = false;
+  direct.iterations = 10;
+  SceneSetup subset = direct;
+  subset.linear_solver = ceres::CGNR;
+  subset.preconditioner = ceres::SUBSET;
+  subset.subset_of_all_blocks = true;
+  const SceneRun a = RunScene(Method::kAsker, StepLinearSolver::kNative, direct);
+  const SceneRun b = RunScene(Method::kAsker, StepLinearSolver::kNative, subset);
+  EXPECT_EQ(b.summary.step_linear_solver_used, StepLinearSolver::kCeres);
+  ASSERT_NE(b.summary.termination_type, ceres::FAILURE) << b.summary.message;
+  ASSERT_EQ(a.costs.size(), b.costs.size());
+  for (size_t k = 0; k < a.costs.size(); ++k) {
+    EXPECT_NEAR(b.costs[k], a.costs[k], 1e-8 * a.costs[k]) << "iteration " << k;
+  }
 }
 
 // With Ceres' default eta (0.1) the steps are inexact, and the filter must

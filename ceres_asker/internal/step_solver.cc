@@ -20,6 +20,10 @@ constexpr double kStationaryGradient = 1e-10;
 }  // namespace
 
 bool StepSolver::NativeApplies() const {
+  // Ceres re-derives the factorisation's pattern from each Jacobian's
+  // non-zeros (exact zeros of blocks a truncated kernel gave up on); the
+  // native solvers keep the structural pattern, so Ceres does these.
+  if (options_.dynamic_sparsity) return false;
   switch (options_.linear_solver_type) {
     case ceres::SPARSE_SCHUR:
     case ceres::DENSE_SCHUR:

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "ceres/cost_function.h"
 #include "ceres/manifold.h"
@@ -231,20 +233,36 @@ void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
   problem_options.evaluation_callback = this;
   shadow_ = std::make_unique<ceres::Problem>(problem_options);
 
+  std::vector<ceres::ResidualBlockId> shadow_ids(num_blocks, nullptr);
   for (int i = 0; i < num_blocks; ++i) {
     const ResidualBlock& b = data->residual_blocks()[i];
     const bool with_scale = explicit_scales && b.robust_index >= 0;
     std::vector<double*> blocks(b.parameter_values,
                                 b.parameter_values + b.parameter_blocks.size());
     if (with_scale) blocks.push_back(&scale_values_[b.robust_index]);
-    shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
-                              nullptr, blocks);
+    shadow_ids[i] = shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
+                                              nullptr, blocks);
     if (with_scale) {
       shadow_->AddResidualBlock(
           new ScalePriorCost(&prior_sqrt_q_, &prior_g_, &scale_origin_,
                              b.robust_index),
           nullptr, &scale_values_[b.robust_index]);
     }
+  }
+  // The SUBSET preconditioner names the user's residual blocks; the
+  // shadow problem's block i stands for the user's block i (ProblemData
+  // keeps GetResidualBlocks' order).
+  if (!options_.residual_blocks_for_subset_preconditioner.empty()) {
+    std::vector<ceres::ResidualBlockId> user_ids;
+    problem.GetResidualBlocks(&user_ids);
+    std::unordered_map<ceres::ResidualBlockId, ceres::ResidualBlockId> shadow_of;
+    for (int i = 0; i < num_blocks; ++i) shadow_of[user_ids[i]] = shadow_ids[i];
+    std::unordered_set<ceres::ResidualBlockId> subset;
+    for (ceres::ResidualBlockId id : options_.residual_blocks_for_subset_preconditioner) {
+      const auto it = shadow_of.find(id);
+      if (it != shadow_of.end()) subset.insert(it->second);
+    }
+    options_.residual_blocks_for_subset_preconditioner = std::move(subset);
   }
   persistent_ = !explicit_scales;
   if (persistent_) {
