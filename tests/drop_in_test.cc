@@ -395,6 +395,34 @@ TEST(DropIn, EasyRedescendingProblemsReachCeresCostQuickly) {
   }
 }
 
+// ITERATIVE_SCHUR (the native inexact step in the graduation, Ceres'
+// conjugate gradients after it) ends where DENSE_SCHUR ends, and the
+// merged Summary counts conjugate-gradient iterations as Ceres does.
+TEST(DropIn, IterativeSchurEndsWhereDenseSchurEnds) {
+  ceres::Solver::Options dense;
+  dense.max_num_iterations = 100;
+  dense.linear_solver_type = ceres::DENSE_SCHUR;
+  ceres::Solver::Options iterative = dense;
+  iterative.linear_solver_type = ceres::ITERATIVE_SCHUR;
+  iterative.preconditioner_type = ceres::SCHUR_JACOBI;
+  iterative.eta = 1e-6;
+  auto loss = [] { return new ceres::CauchyLoss(0.1); };
+  const Runs d = SolveBoth<CircleFit>(dense, std::function<ceres::LossFunction*()>(loss));
+  const Runs i = SolveBoth<CircleFit>(iterative, std::function<ceres::LossFunction*()>(loss));
+  ASSERT_EQ(i.drop_in.termination_type, ceres::CONVERGENCE) << i.drop_in.message;
+  EXPECT_EQ(i.drop_in.linear_solver_type_used, ceres::ITERATIVE_SCHUR);
+  EXPECT_NEAR(i.drop_in.final_cost, d.drop_in.final_cost, 1e-6 * d.drop_in.final_cost);
+  EXPECT_LE(i.drop_in.final_cost, i.plain.final_cost * (1.0 + 1e-6));
+  EXPECT_TRUE(FilledAsCeresFillsIt(i.drop_in));
+  int cg = 0;
+  for (size_t k = 1; k < i.drop_in.iterations.size(); ++k) {
+    EXPECT_GE(i.drop_in.iterations[k].linear_solver_iterations, 1) << "iteration " << k;
+    cg += i.drop_in.iterations[k].linear_solver_iterations;
+  }
+  EXPECT_GT(cg, static_cast<int>(i.drop_in.iterations.size()) - 1)
+      << "some step needs more than one conjugate-gradient iteration";
+}
+
 // Robust and plain blocks together, with steps that are refused:
 // the Summary adds up, and CONVERGENCE is Ceres' own.
 TEST(DropIn, MixedProblemSummaryAddsUp) {
