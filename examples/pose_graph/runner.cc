@@ -96,8 +96,11 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   if (RunsOnCeres(options.method)) {
-    ceres::Solver::Summary summary;
-    const ceres::Solver::Options solver_options = SolverOptions(options, pg.get());
+    ceres::Solver::Summary& summary = r.ceres_summary;
+    ceres::Solver::Options solver_options = SolverOptions(options, pg.get());
+    solver_options.callbacks.insert(solver_options.callbacks.end(),
+                                    options.ceres_callbacks.begin(),
+                                    options.ceres_callbacks.end());
     std::string invalid;
     if (!solver_options.IsValid(&invalid)) {
       *error = "ceres::Solver::Options: " + invalid;
@@ -112,7 +115,7 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     r.message = summary.message;
     r.brief_report = summary.BriefReport();
     if (options.full_report) std::cout << summary.FullReport() << "\n";
-    if (!summary.IsSolutionUsable()) {
+    if (!summary.IsSolutionUsable() && summary.termination_type != ceres::USER_FAILURE) {
       *error = "ceres::Solve: " + summary.message;
       return false;
     }
@@ -146,12 +149,13 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     o.minimizer_progress_to_stdout = options.progress_to_stdout;
     SetLinearAlgebra(options, pg.get(), &o.solver_options);
     o.step_linear_solver = options.step_linear_solver;
+    o.callbacks = options.callbacks;
     std::string invalid;
     if (!o.IsValid(&invalid)) {
       *error = "ceres_asker::Options: " + invalid;
       return false;
     }
-    Summary summary;
+    Summary& summary = r.summary;
     Solve(o, pg->problem(), &summary);
     r.initial_cost = summary.initial_cost;
     r.final_cost = summary.final_cost;
@@ -161,7 +165,7 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     r.brief_report = summary.BriefReport();
     r.step_linear_solver_used = StepLinearSolverToString(summary.step_linear_solver_used);
     if (options.full_report) std::cout << summary.FullReport() << "\n";
-    if (!summary.IsSolutionUsable()) {
+    if (!summary.IsSolutionUsable() && summary.termination_type != ceres::USER_FAILURE) {
       *error = "ceres_asker::Solve: " + summary.message;
       return false;
     }

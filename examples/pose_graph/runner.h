@@ -69,6 +69,12 @@ struct RunOptions {
   bool progress_to_stdout = false;
   // Print the solver's full report to stdout.
   bool full_report = false;
+  // Not owned; called after every iteration: ceres_asker's methods call
+  // callbacks, the Ceres baselines ceres_callbacks (e.g. an interrupt
+  // check). A callback that aborts ends the run with its iterate as the
+  // result (termination USER_FAILURE), not with an error.
+  std::vector<IterationCallback*> callbacks;
+  std::vector<ceres::IterationCallback*> ceres_callbacks;
 };
 
 struct RunResult {
@@ -91,6 +97,10 @@ struct RunResult {
   // by the same test on ‖r‖. Plain edges are always kept.
   std::vector<bool> accepted;
   std::vector<double> residual_norms;
+  // The whole report of the run: summary for ceres_asker's methods,
+  // ceres_summary for the Ceres baselines (the other stays default).
+  Summary summary;
+  ceres::Solver::Summary ceres_summary;
 };
 
 bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptions& options,

@@ -273,142 +273,20 @@ py::array_t<double> ChainOdometry(const py::dict& graph_dict) {
   return PosesArray(t);
 }
 
-pg::Kernel KernelOf(pg::PoseGraphMethod method) {
-  switch (method) {
-    case pg::PoseGraphMethod::kCeresCauchy:
-      return pg::Kernel::kCauchy;
-    case pg::PoseGraphMethod::kCeresHuber:
-      return pg::Kernel::kHuber;
-    case pg::PoseGraphMethod::kDcs:
-      return pg::Kernel::kDcs;
-    case pg::PoseGraphMethod::kLeastSquares:
-      return pg::Kernel::kNone;
-    default:
-      return pg::Kernel::kSmoothTruncated;
-  }
-}
-
-// pose_graph::RunMethod with an interrupt check among the callbacks: the
-// same problem, methods, options and acceptance test (the tests compare the
-// two on generated graphs). RunOptions has no callbacks field and RunResult
-// no Summary, hence this mirror.
+// pose_graph::RunMethod with the interrupt check among its callbacks; the
+// summary is converted afterwards, with the GIL.
 bool RunInterruptible(const pg::PoseGraph& graph, const pg::Trajectory& initial,
                       const pg::RunOptions& options, InterruptCheck* check,
                       pg::RunResult* result, py::dict* summary_out,
                       std::string* error) {
-  // Built and run without the GIL; the summary is converted afterwards.
-  const pg::Kernel kernel = KernelOf(options.method);
-  auto problem = pg::PoseGraphProblem::Create(graph, initial, kernel,
-                                              options.robust_edges, error);
-  if (problem == nullptr) return false;
-  pg::RunResult r;
-  const auto start = std::chrono::steady_clock::now();
-  ceres::Solver::Summary ceres_summary;
-  ceres_asker::Summary summary;
-  const bool on_ceres = kernel != pg::Kernel::kSmoothTruncated;
-  if (on_ceres) {
-    ceres::Solver::Options s;
-    s.linear_solver_type = options.linear_solver_type;
-    s.num_threads = options.num_threads;
-    s.max_num_iterations = options.max_num_iterations;
-    s.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
-    s.minimizer_progress_to_stdout = options.progress_to_stdout;
-    s.callbacks.push_back(check);
-    std::string invalid;
-    if (!s.IsValid(&invalid)) {
-      *error = "ceres::Solver::Options: " + invalid;
-      return false;
-    }
-    ceres::Solve(s, problem->problem(), &ceres_summary);
-    r.initial_cost = ceres_summary.initial_cost;
-    r.final_cost = ceres_summary.final_cost;
-    r.num_iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
-    r.termination_type = ceres_summary.termination_type;
-    r.message = ceres_summary.message;
-    r.brief_report = ceres_summary.BriefReport();
-    if (!ceres_summary.IsSolutionUsable() && !check->raised()) {
-      *error = "ceres::Solve: " + ceres_summary.message;
-      return false;
-    }
-  } else {
-    ceres_asker::Options o;
-    switch (options.method) {
-      case pg::PoseGraphMethod::kIrls:
-        o.method = ceres_asker::Method::kIrls;
-        break;
-      case pg::PoseGraphMethod::kGnc:
-        o.method = ceres_asker::Method::kGnc;
-        break;
-      case pg::PoseGraphMethod::kMoo:
-        o.method = ceres_asker::Method::kLmMoo;
-        break;
-      default:
-        o.method = ceres_asker::Method::kAsker;
-    }
-    if (options.asker_initial_scale > 0.0) {
-      o.initial_scale = options.asker_initial_scale;
-    } else if (options.asker_initial_scale < 0.0) {
-      const std::vector<double> norms = problem->ResidualNorms();
-      double largest = 0.0;
-      for (size_t e = 0; e < norms.size(); ++e) {
-        if (problem->is_robust(static_cast<int>(e))) {
-          largest = std::max(largest, norms[e]);
-        }
-      }
-      o.initial_scale = std::max(
-          o.initial_scale,
-          std::sqrt(std::max(0.0, largest / problem->tau() - 1.0)));
-    }
-    o.max_num_iterations = options.max_num_iterations;
-    o.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
-    o.minimizer_progress_to_stdout = options.progress_to_stdout;
-    o.solver_options.linear_solver_type = options.linear_solver_type;
-    o.solver_options.num_threads = options.num_threads;
-    o.callbacks.push_back(check);
-    std::string invalid;
-    if (!o.IsValid(&invalid)) {
-      *error = "ceres_asker::Options: " + invalid;
-      return false;
-    }
-    ceres_asker::Solve(o, problem->problem(), &summary);
-    r.initial_cost = summary.initial_cost;
-    r.final_cost = summary.final_cost;
-    r.num_iterations = static_cast<int>(summary.iterations.size()) - 1;
-    r.termination_type = summary.termination_type;
-    r.message = summary.message;
-    r.brief_report = summary.BriefReport();
-    if (!summary.IsSolutionUsable() && !check->raised()) {
-      *error = "ceres_asker::Solve: " + summary.message;
-      return false;
-    }
-    std::unordered_map<ceres::ResidualBlockId, double> weights;
-    for (const ceres_asker::RobustBlockState& b : summary.robust_blocks) {
-      weights[b.residual_block_id] = b.weight;
-    }
-    r.accepted.assign(graph.edges.size(), true);
-    for (size_t e = 0; e < graph.edges.size(); ++e) {
-      const auto it = weights.find(problem->residual_blocks()[e]);
-      if (it != weights.end()) r.accepted[e] = it->second > 0.0;
-    }
-  }
-  r.time_in_seconds = std::chrono::duration<double>(
-                          std::chrono::steady_clock::now() - start)
-                          .count();
-  r.estimate = problem->CurrentTrajectory();
-  r.residual_norms = problem->ResidualNorms();
-  if (r.accepted.empty()) {
-    r.accepted.assign(graph.edges.size(), true);
-    for (size_t e = 0; e < graph.edges.size(); ++e) {
-      const bool robust = options.robust_edges == pg::RobustEdges::kAll ||
-                          !graph.edges[e].is_odometry;
-      if (robust) r.accepted[e] = r.residual_norms[e] < problem->tau();
-    }
-  }
-  *result = std::move(r);
-  {
-    py::gil_scoped_acquire gil;
-    *summary_out = on_ceres ? SummaryDict(ceres_summary) : SummaryDict(summary);
-  }
+  pg::RunOptions with_check = options;
+  with_check.callbacks.push_back(check);
+  with_check.ceres_callbacks.push_back(check);
+  if (!pg::RunMethod(graph, initial, with_check, result, error)) return false;
+  py::gil_scoped_acquire gil;
+  *summary_out = result->step_linear_solver_used == "ceres"
+                     ? SummaryDict(result->ceres_summary)
+                     : SummaryDict(result->summary);
   return true;
 }
 
