@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "ceres/types.h"
+#include "ceres/solver.h"
 #include "ceres_asker/options.h"
+#include "ceres_asker/summary.h"
 #include "examples/pose_graph/pose_graph.h"
 #include "examples/pose_graph/problem_builder.h"
 
