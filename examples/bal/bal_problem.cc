@@ -672,6 +672,9 @@ class TextSink {
   }
   ~TextSink() {
     if (bz_ != nullptr) {  // Only on an error path: Finish() closes it.
+      // BZ2_bzWriteClose returns early, freeing nothing, while the FILE has
+      // its error flag set (a full disk): clear it, the error is recorded.
+      std::clearerr(file_);
       int ignored = BZ_OK;
       BZ2_bzWriteClose(&ignored, bz_, /*abandon=*/1, nullptr, nullptr);
     }
