@@ -13,6 +13,9 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
+// b_i / α_i, with b_i = ∂e_i/∂s_i = −(2s/σ) e_i, e_i = α r_i and σ = 1 + s².
+double ScaleDerivative(double s) { return -2.0 * s / (1.0 + s * s); }
+
 // The restoration's weighted Σ w_k J_kᵀ r_k, straight from the ProblemData's
 // linearisation (weights per residual block, zero for the plain ones).
 class ProblemDataRobustGradients final : public WeightedRobustGradients {
@@ -65,8 +68,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     b.loss_function->Evaluate(r2 / (sigma * sigma), rho);
     const double omega = std::max(0.0, rho[1]);
     const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
-    // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
-    const double b_coef = -2.0 * s / sigma * alpha;
+    const double b_coef = ScaleDerivative(s) * alpha;
     // Explicit scales: the Δs term's coefficient b_i is set apart
     // (SetCooperativeModel).
     if (step_solver_.explicit_scales()) return BlockModel{alpha, 0.0, alpha};
@@ -121,9 +123,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       const std::vector<BlockModel>& models = step_solver_.models();
       for (int k = 0; k < data_.num_robust(); ++k) {
         const int i = data_.robust_blocks()[k];
-        const double s = scales_[k];
-        // b_i = ∂e_i/∂s_i = −(2s/σ) e_i with e_i = α r_i.
-        step_solver_.scale_coefficients()[i] = -2.0 * s / (1.0 + s * s) * models[i].alpha;
+        step_solver_.scale_coefficients()[i] = ScaleDerivative(scales_[k]) * models[i].alpha;
       }
       const double sqrt_q = std::sqrt(c_h);
       for (int k = 0; k < data_.num_robust(); ++k) {
@@ -148,8 +148,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       const int i = data_.robust_blocks()[k];
       const double alpha = step_solver_.model(i).alpha;
       const double s = scales_[k];
-      const double sigma = 1.0 + s * s;
-      const double b_coef = -2.0 * s / sigma * alpha;
+      const double b_coef = ScaleDerivative(s) * alpha;
       const double r2 = data_.squared_norm(i);
       const double r_jd = step_solver_.ResidualDotJacobianDelta(i);
       const double bt_u = b_coef * alpha * (r2 + r_jd);

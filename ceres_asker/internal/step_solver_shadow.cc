@@ -290,9 +290,10 @@ void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
       shadow_->SetParameterBlockConstant(p.values);
       continue;
     }
-    for (int k = 0; k < p.size; ++k) {
-      const double lo = problem.GetParameterLowerBound(p.values, k);
-      const double hi = problem.GetParameterUpperBound(p.values, k);
+    // The bounds ReadBounds() took from the user's problem.
+    for (int k = 0; k < p.size && !lower_bounds_.empty(); ++k) {
+      const double lo = lower_bounds_[p.state_offset + k];
+      const double hi = upper_bounds_[p.state_offset + k];
       if (lo > -std::numeric_limits<double>::max()) {
         shadow_->SetParameterLowerBound(p.values, k, lo);
       }
