@@ -47,8 +47,10 @@ struct IterationRecord {
   /// Linear solves that failed within this iteration (each raised λ).
   int linear_solver_failures = 0;
   /// Iterations of the linear solver in this iteration's solves, as Ceres
-  /// counts them: conjugate gradients' for an inexact step (ITERATIVE_SCHUR,
-  /// CGNR), 1 per direct solve.
+  /// counts them: conjugate gradients' for a native inexact step
+  /// (ITERATIVE_SCHUR, CGNR), 1 per direct solve — and 1 per step Ceres
+  /// solves on the shadow problem (step_linear_solver_used == kCeres), whose
+  /// own CG count is not passed back.
   int linear_solver_iterations = 0;
   /// GNC / LM-MOO level (0 is the original kernel), −1 for the others.
   int level = -1;
