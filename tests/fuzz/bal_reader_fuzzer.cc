@@ -3,7 +3,7 @@
 // BalProblem has no in-memory API, so each input is written to a file in a
 // private temporary directory of this process (mkdtemp, so parallel fuzzing
 // processes, -jobs / -fork, never share files; under /dev/shm when there is
-// one, see TempRoot) and loaded from there.
+// one, see TempRoot in fuzz_temp_dir.h) and loaded from there.
 //
 // Load must never crash, abort, leak or hit undefined behaviour (the build
 // uses ASan + UBSan), and it must keep its documented contract. Every
@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "examples/bal/bal_problem.h"
+#include "tests/fuzz/fuzz_temp_dir.h"
 
 using ceres_asker::bal::BalProblem;
 
@@ -150,26 +151,13 @@ bool LoadAndCheck(const std::string& path, BalProblem* out, std::string* message
   return ok;
 }
 
-// Where the temporary directory goes: $BAL_FUZZ_TMPDIR, else /dev/shm (a
-// RAM file system: rewriting a file on a disk file system costs about half
-// a millisecond, more than the parsing), else $TMPDIR, else /tmp.
-std::string TempRoot() {
-  const char* explicit_dir = std::getenv("BAL_FUZZ_TMPDIR");
-  if (explicit_dir != nullptr && *explicit_dir != '\0') return explicit_dir;
-  if (access("/dev/shm", W_OK | X_OK) == 0) return "/dev/shm";
-  const char* tmp = std::getenv("TMPDIR");
-  if (tmp != nullptr && *tmp != '\0') return tmp;
-  return "/tmp";
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  std::string templ = TempRoot() + "/bal_reader_fuzzer.XXXXXX";
-  std::vector<char> buf(templ.begin(), templ.end());
-  buf.push_back('\0');
-  if (mkdtemp(buf.data()) == nullptr) Die("mkdtemp failed", templ);
-  g_dir = buf.data();
+  const std::string templ =
+      ceres_asker_fuzz::TempRoot("BAL_FUZZ_TMPDIR") + "/bal_reader_fuzzer.XXXXXX";
+  g_dir = ceres_asker_fuzz::MakeTempDir(templ);
+  if (g_dir.empty()) Die("mkdtemp failed", templ);
   g_input_path = g_dir + "/input.bal";
   g_padded_path = g_dir + "/padded.bal";
   g_roundtrip_path = g_dir + "/roundtrip.bal";

@@ -39,6 +39,7 @@
 #include "Eigen/Cholesky"
 #include "examples/pose_graph/chained_odometry.h"
 #include "examples/pose_graph/g2o_io.h"
+#include "tests/fuzz/fuzz_temp_dir.h"
 
 using ceres_asker::pose_graph::ChainOdometry;
 using ceres_asker::pose_graph::Edge;
@@ -241,25 +242,13 @@ bool Parse(const std::string& text, PoseGraph* graph, std::string* error) {
   return ParseG2o(in, kName, graph, error);
 }
 
-// Where the temporary directory goes: $G2O_FUZZ_TMPDIR, else /dev/shm (a RAM
-// file system), else $TMPDIR, else /tmp.
-std::string TempRoot() {
-  const char* explicit_dir = std::getenv("G2O_FUZZ_TMPDIR");
-  if (explicit_dir != nullptr && *explicit_dir != '\0') return explicit_dir;
-  if (access("/dev/shm", W_OK | X_OK) == 0) return "/dev/shm";
-  const char* tmp = std::getenv("TMPDIR");
-  if (tmp != nullptr && *tmp != '\0') return tmp;
-  return "/tmp";
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  std::string templ = TempRoot() + "/g2o_reader_fuzzer.XXXXXX";
-  std::vector<char> buf(templ.begin(), templ.end());
-  buf.push_back('\0');
-  if (mkdtemp(buf.data()) == nullptr) Die("mkdtemp failed", templ);
-  g_dir = buf.data();
+  const std::string templ =
+      ceres_asker_fuzz::TempRoot("G2O_FUZZ_TMPDIR") + "/g2o_reader_fuzzer.XXXXXX";
+  g_dir = ceres_asker_fuzz::MakeTempDir(templ);
+  if (g_dir.empty()) Die("mkdtemp failed", templ);
   g_roundtrip_path = g_dir + "/roundtrip.g2o";
   std::atexit(RemoveTempFiles);
   return 0;
