@@ -139,14 +139,11 @@ int main(int argc, char** argv) {
   if (!ceres_asker::bal::StringToCameraModel(FLAGS_camera_model, &run.camera_model)) {
     return Fail("unknown --camera_model '" + FLAGS_camera_model + "' (bal or ssba)");
   }
-  std::string upper = FLAGS_linear_solver;
-  for (char& c : upper) c = static_cast<char>(std::toupper(c));
-  if (!ceres::StringToLinearSolverType(upper, &run.linear_solver)) {
+  // Ceres' StringTo*Type parsers are case-insensitive (they upper-case first).
+  if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &run.linear_solver)) {
     return Fail("unknown --linear_solver '" + FLAGS_linear_solver + "'");
   }
-  upper = FLAGS_preconditioner;
-  for (char& c : upper) c = static_cast<char>(std::toupper(c));
-  if (!ceres::StringToPreconditionerType(upper, &run.preconditioner)) {
+  if (!ceres::StringToPreconditionerType(FLAGS_preconditioner, &run.preconditioner)) {
     return Fail("unknown --preconditioner '" + FLAGS_preconditioner + "'");
   }
   if (FLAGS_num_iterations < 0) return Fail("--num_iterations must be >= 0");

@@ -12,6 +12,7 @@
 
 #include "ceres/rotation.h"
 #include "examples/bal/camera_models.h"
+#include "examples/bal/scene_geometry.h"
 #include "examples/random.h"
 #include "glog/logging.h"
 
@@ -58,21 +59,6 @@ uint64_t SplitMix64(uint64_t x) {
 
 unsigned StreamSeed(unsigned seed, Stream stream) {
   return static_cast<unsigned>(SplitMix64((static_cast<uint64_t>(seed) << 8) ^ stream) >> 32);
-}
-
-double Dot(const double a[3], const double b[3]) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-void Cross(const double a[3], const double b[3], double out[3]) {
-  out[0] = a[1] * b[2] - a[2] * b[1];
-  out[1] = a[2] * b[0] - a[0] * b[2];
-  out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-void Normalize(double v[3]) {
-  const double n = std::sqrt(Dot(v, v));
-  for (int i = 0; i < 3; ++i) v[i] /= n;
 }
 
 // The entry parameter and axis of the ray o + t d into the box [lo, hi] for
@@ -270,20 +256,6 @@ void MakeCamera(const double c[3], double yaw, double tilt, double focal, double
   camera[6] = focal;
   camera[7] = 0.0;
   camera[8] = 0.0;
-}
-
-// camera's rotation <- R(delta) * R(camera).
-void ComposeRotation(const double delta[3], double camera[9]) {
-  double D[9], R[9], out[9];
-  ceres::AngleAxisToRotationMatrix(delta, ceres::RowMajorAdapter3x3(D));
-  ceres::AngleAxisToRotationMatrix(camera, ceres::RowMajorAdapter3x3(R));
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      out[3 * i + j] = D[3 * i] * R[j] + D[3 * i + 1] * R[3 + j] + D[3 * i + 2] * R[6 + j];
-    }
-  }
-  const double* const_out = out;
-  ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3(const_out), camera);
 }
 
 // The cameras in a uniform grid of square cells (CSR layout), to find the

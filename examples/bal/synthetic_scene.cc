@@ -2,14 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <numeric>
-#include <random>
 #include <utility>
 #include <vector>
 
 #include "ceres/rotation.h"
 #include "examples/bal/camera_models.h"
+#include "examples/bal/scene_geometry.h"
 #include "examples/random.h"
 #include "glog/logging.h"
 
@@ -21,20 +20,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kRingRadius = 6.0;
 constexpr double kRingHeight = 0.5;    // camera heights are uniform in ±this
 constexpr double kCloudHalfSize = 1.5;  // points are uniform in ±this cube
-
-
-void Normalize(double v[3]) {
-  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  v[0] /= n;
-  v[1] /= n;
-  v[2] /= n;
-}
-
-void Cross(const double a[3], const double b[3], double out[3]) {
-  out[0] = a[1] * b[2] - a[2] * b[1];
-  out[1] = a[2] * b[0] - a[0] * b[2];
-  out[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 // A BAL camera at centre c looking at the origin (down its -z axis), with
 // the world y axis as "up".
@@ -55,20 +40,6 @@ void LookAtOrigin(const double c[3], double focal, double camera[9]) {
   camera[6] = focal;
   camera[7] = 0.0;
   camera[8] = 0.0;
-}
-
-// camera's rotation <- R(delta) * R(camera).
-void ComposeRotation(const double delta[3], double camera[9]) {
-  double D[9], R[9], out[9];
-  ceres::AngleAxisToRotationMatrix(delta, ceres::RowMajorAdapter3x3(D));
-  ceres::AngleAxisToRotationMatrix(camera, ceres::RowMajorAdapter3x3(R));
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      out[3 * i + j] = D[3 * i] * R[j] + D[3 * i + 1] * R[3 + j] + D[3 * i + 2] * R[6 + j];
-    }
-  }
-  const double* const_out = out;
-  ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3(const_out), camera);
 }
 
 }  // namespace
