@@ -185,8 +185,9 @@ STUDY_BEGIN = "<!-- BEGIN GENERATED linear solver study by benchmarks/pose_graph
 STUDY_END = "<!-- END GENERATED linear solver study -->"
 
 
-def replace_block(path, begin, end, generated):
-    """Puts `generated` between the markers of `path` (appends it if absent)."""
+def replace_block(path, begin, end, generated, new_file_heading=""):
+    """Puts `generated` between the markers of `path` (appends it if absent,
+    after `new_file_heading` if the file is new or empty)."""
     text = ""
     if os.path.exists(path):
         with open(path) as f:
@@ -194,7 +195,7 @@ def replace_block(path, begin, end, generated):
     if begin in text and end in text:
         text = text.split(begin)[0] + generated.rstrip("\n") + text.split(end, 1)[1]
     else:
-        text = text + ("\n" if text else "") + generated
+        text = text + ("\n" if text else new_file_heading) + generated
     with open(path, "w") as f:
         f.write(text)
 
@@ -593,20 +594,8 @@ def main():
             out.append(f"![trajectories, {dataset}](img/{os.path.basename(png)})")
             out.append("")
     out.append(END)
-    generated = "\n".join(out) + "\n"
-
-    text = ""
-    if os.path.exists(args.output):
-        with open(args.output) as f:
-            text = f.read()
-    if BEGIN in text and END in text:
-        head = text.split(BEGIN)[0]
-        tail = text.split(END, 1)[1]
-        text = head + generated.rstrip("\n") + tail
-    else:
-        text = text + ("\n" if text else "# Robust pose-graph SLAM\n\n") + generated
-    with open(args.output, "w") as f:
-        f.write(text)
+    replace_block(args.output, BEGIN, END, "\n".join(out) + "\n",
+                  new_file_heading="# Robust pose-graph SLAM\n\n")
     print("wrote", args.output)
 
 
