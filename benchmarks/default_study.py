@@ -57,25 +57,30 @@ better = sum(rows[(s,i,'asker')] < rows[(s,i,'asker_floor0')]*(1-1e-9) for (s,i)
 worse = sum(rows[(s,i,'asker')] > rows[(s,i,'asker_floor0')]*(1+1e-9) for (s,i) in insts)
 print(f"asker vs asker_floor0: lower on {better}, higher on {worse}, equal on {len(insts)-better-worse}")
 
-outliers = sorted({re.search(r"-o(\w+)$", i).group(1) for (s, i) in insts},
-                  key=lambda o: float(o.replace("p", ".")))
-print("per outlier level (mean % vs reference; at or below reference):")
-for o in outliers:
-    for cand in CANDIDATES:
-        sel = [(s, i) for (s, i) in insts if i.endswith("-o" + o)]
-        r = [ratio(s, i, cand) for (s, i) in sel]
-        n_ok = sum(x <= 1e-6 for x in r)
-        print(f"  o{o} {cand}: {100*statistics.mean(r):+.3f} % ({n_ok}/{len(r)})", end="")
-    print()
-sizes = sorted({re.sub(r"-o\w+$", "", i) for (s, i) in insts})
-if len(sizes) > 1:
-    print("per size (mean % vs reference; at or below reference):")
-    for z in sizes:
+
+def outlier_level(i):  # "synthetic-10-500-o30" -> "30"
+    return re.search(r"-o(\w+)$", i).group(1)
+
+
+def size(i):  # "synthetic-10-500-o30" -> "synthetic-10-500"
+    return re.sub(r"-o\w+$", "", i)
+
+
+def print_per(what, groups, group_of, prefix=""):
+    print(f"per {what} (mean % vs reference; at or below reference):")
+    for g in groups:
         for cand in CANDIDATES:
-            sel = [(s, i) for (s, i) in insts if re.sub(r"-o\w+$", "", i) == z]
-            r = [ratio(s, i, cand) for (s, i) in sel]
+            r = [ratio(s, i, cand) for (s, i) in insts if group_of(i) == g]
             n_ok = sum(x <= 1e-6 for x in r)
-            print(f"  {z} {cand}: {100*statistics.mean(r):+.3f} % ({n_ok}/{len(r)})", end="")
+            print(f"  {prefix}{g} {cand}: {100*statistics.mean(r):+.3f} % ({n_ok}/{len(r)})", end="")
         print()
+
+
+print_per("outlier level", sorted({outlier_level(i) for (s, i) in insts},
+                                  key=lambda o: float(o.replace("p", "."))),
+          outlier_level, prefix="o")
+sizes = sorted({size(i) for (s, i) in insts})
+if len(sizes) > 1:
+    print_per("size", sizes, size)
 winner = max(res, key=lambda c: (res[c][0], -res[c][1]))
 print("rule picks:", winner)
