@@ -40,6 +40,7 @@
 #include "examples/bal/camera_models.h"
 #include "examples/bal/city_scene.h"
 #include "examples/bal/synthetic_scene.h"
+#include "examples/comma_list.h"
 
 namespace {
 
@@ -275,20 +276,17 @@ int main(int argc, char** argv) {
     Instances().push_back(
         {"synthetic-20-2000", ceres_asker::bal::MakeSyntheticScene(scene, nullptr)});
   }
-  for (size_t start = 0; start < city_sizes.size();) {
-    size_t end = city_sizes.find(',', start);
-    if (end == std::string::npos) end = city_sizes.size();
+  for (const std::string& size : ceres_asker::SplitCommaList(city_sizes)) {
     ceres_asker::bal::CitySceneOptions city;
-    city.num_observations = std::stoi(city_sizes.substr(start, end - start));
+    city.num_observations = std::stoi(size);
     city.outlier_fraction = city_outliers;
-    Instance instance{"city-" + city_sizes.substr(start, end - start), BalProblem()};
+    Instance instance{"city-" + size, BalProblem()};
     std::string error;
     if (!ceres_asker::bal::MakeCityScene(city, &instance.initial, nullptr, nullptr, &error)) {
       std::fprintf(stderr, "city scene: %s\n", error.c_str());
       return 2;
     }
     Instances().push_back(std::move(instance));
-    start = end + 1;
   }
 
   for (const Instance& instance : Instances()) {
