@@ -8,6 +8,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Unio
 import numpy as np
 
 from . import _core
+from ._types import Bunch, check_positive_int
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan", "smooth_truncated")
 METHODS = ("asker", "irls", "gnc", "moo", "mhq", "ceres")
@@ -20,7 +21,7 @@ _STATUS_OF_TERMINATION = {"NO_CONVERGENCE": 0, "USER_SUCCESS": -2,
                           "USER_FAILURE": -2, "FAILURE": -1}
 
 
-class OptimizeResult(dict):
+class OptimizeResult(Bunch):
     """The result of least_squares: a dict whose keys are also attributes,
     like scipy.optimize.OptimizeResult.
 
@@ -61,22 +62,10 @@ class OptimizeResult(dict):
     initial_cost, method, loss, brief_report, full_report, time
     """
 
-    def __getattr__(self, name: str) -> Any:
-        try:
-            return self[name]
-        except KeyError as e:
-            raise AttributeError(name) from e
-
-    __setattr__ = dict.__setitem__  # type: ignore[assignment]
-    __delattr__ = dict.__delitem__  # type: ignore[assignment]
-
     def __repr__(self) -> str:
         keys = ("message", "success", "status", "x", "cost", "nfev", "njev",
                 "nit", "method", "loss")
         return "\n".join(f"{k:>8}: {self[k]!r}" for k in keys if k in self)
-
-    def __dir__(self):
-        return list(self.keys())
 
 
 def _prepare_bounds(bounds: Any, n: int) -> Tuple[np.ndarray, np.ndarray]:
@@ -404,9 +393,7 @@ def least_squares(
         raise ValueError(f"`f_scale` must be a positive number; got {f_scale!r}.") from None
     if not (f_scale > 0 and math.isfinite(f_scale)):
         raise ValueError(f"`f_scale` must be positive and finite; got {f_scale}.")
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) \
-            or max_iterations <= 0:
-        raise ValueError(f"`max_iterations` must be a positive integer; got {max_iterations!r}.")
+    check_positive_int("max_iterations", max_iterations)
     for name, tol in (("ftol", ftol), ("xtol", xtol), ("gtol", gtol)):
         if tol is not None and not (tol >= 0 and math.isfinite(tol)):
             raise ValueError(f"`{name}` must be None or a finite number ≥ 0; got {tol!r}.")
