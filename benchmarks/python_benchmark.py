@@ -194,19 +194,28 @@ def run_bundle(args):
                 # below it): the reference is the lowest cost any run reached.
                 star = min(polished.cost, min(costs.values()))
                 for label, cost in costs.items():
-                    s = stats.setdefault(label, {"found": 0, "ratio": [], "time": []})
-                    s["found"] += cost <= star * (1 + 1e-4)
-                    s["ratio"].append(cost / star)
-                    s["time"].append(times[label])
-            for label, s in stats.items():
-                rows.append((f"bundle {size}", 2 * start.xy.shape[0], fraction, label,
-                             s["found"], args.seeds, float(np.median(s["ratio"])),
-                             float(np.median(s["time"]))))
-                print(f"bundle {size} m={2 * start.xy.shape[0]:5d} {fraction:4.0%} "
-                      f"{label:22s} found {s['found']}/{args.seeds}  cost/global "
-                      f"{np.median(s['ratio']):7.3f}  {1e3 * np.median(s['time']):8.2f} ms",
-                      flush=True)
+                    tally(stats, label, cost, star, times[label])
+            report(rows, f"bundle {size}", 2 * start.xy.shape[0], fraction, stats, args.seeds)
     return rows
+
+
+def tally(stats, label, cost, star, seconds):
+    """Adds one seed's result of solver `label` to stats[label]."""
+    s = stats.setdefault(label, {"found": 0, "ratio": [], "time": []})
+    s["found"] += cost <= star * (1 + 1e-4)
+    s["ratio"].append(cost / star)
+    s["time"].append(seconds)
+
+
+def report(rows, name, size, fraction, stats, seeds):
+    """Appends to rows, and prints, one line per solver of a problem cell."""
+    for label, s in stats.items():
+        rows.append((name, size, fraction, label, s["found"], seeds,
+                     float(np.median(s["ratio"])), float(np.median(s["time"]))))
+        print(f"{name:10s} m={size:5d} {fraction:4.0%} {label:22s} "
+              f"found {s['found']}/{seeds}  cost/global "
+              f"{np.median(s['ratio']):7.3f}  {1e3 * np.median(s['time']):8.2f} ms",
+              flush=True)
 
 
 def timed(solve, repeats=3):
@@ -242,18 +251,9 @@ def run(args):
                                 fun, start, jac=jac, loss=loss, f_scale=tau))
                     for label, solve in solvers.items():
                         r, seconds = timed(solve, args.repeats)
-                        cost = smooth_truncated_cost(fun(r.x), tau)
-                        s = stats.setdefault(label, {"found": 0, "ratio": [], "time": []})
-                        s["found"] += cost <= star * (1 + 1e-4)
-                        s["ratio"].append(cost / star)
-                        s["time"].append(seconds)
-                for label, s in stats.items():
-                    rows.append((name, size, fraction, label, s["found"], args.seeds,
-                                 float(np.median(s["ratio"])), float(np.median(s["time"]))))
-                    print(f"{name:10s} m={size:5d} {fraction:4.0%} {label:22s} "
-                          f"found {s['found']}/{args.seeds}  cost/global "
-                          f"{np.median(s['ratio']):7.3f}  {1e3 * np.median(s['time']):8.2f} ms",
-                          flush=True)
+                        tally(stats, label, smooth_truncated_cost(fun(r.x), tau), star,
+                              seconds)
+                report(rows, name, size, fraction, stats, args.seeds)
     return rows
 
 
