@@ -107,6 +107,10 @@ int Fail(const std::string& message) {
   return 1;
 }
 
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -188,8 +192,7 @@ int main(int argc, char** argv) {
     // The mean track length can fall short of the request (see
     // CitySceneOptions::mean_track_length): say what was made.
     std::printf("city scene generated in %.2f s: mean track length %.2f (asked for %g)\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                    .count(),
+                SecondsSince(start),
                 static_cast<double>(initial.num_observations()) / initial.num_points(),
                 FLAGS_city_track_length);
     name = "city";
@@ -225,9 +228,7 @@ int main(int argc, char** argv) {
     std::string error;
     const auto start = std::chrono::steady_clock::now();
     if (!initial.WriteBal(FLAGS_write_bal, &error)) return Fail(error);
-    std::printf("wrote %s in %.2f s\n", FLAGS_write_bal.c_str(),
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                    .count());
+    std::printf("wrote %s in %.2f s\n", FLAGS_write_bal.c_str(), SecondsSince(start));
     if (!run_methods) return 0;
   }
 
