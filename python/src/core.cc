@@ -20,6 +20,7 @@
 #include "ceres_asker/ceres_asker.h"
 #include "interrupt.h"
 #include "least_squares.h"
+#include "results.h"
 
 namespace py = pybind11;
 
@@ -232,12 +233,6 @@ void ApplyOptions(const py::dict& extra, ceres_asker::Options* o) {
                             "' (see help(ceres_asker.least_squares)).");
     }
   }
-}
-
-py::array_t<double> Copy(const std::vector<double>& v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
 }
 
 // Returns a dict; least_squares turns it into an OptimizeResult.
@@ -461,28 +456,8 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   }
 
   const size_t k = summary.iterations.size();
-  std::vector<double> it(k), cost(k), best(k), tf(k), th(k), lambda(k), time(k);
-  std::vector<std::string> kind(k);
-  for (size_t j = 0; j < k; ++j) {
-    const ceres_asker::IterationRecord& r = summary.iterations[j];
-    it[j] = r.iteration;
-    cost[j] = r.cost;
-    best[j] = r.best_cost;
-    tf[j] = r.f;
-    th[j] = r.h;
-    lambda[j] = r.lambda;
-    time[j] = r.cumulative_time_in_seconds;
-    kind[j] = ceres_asker::StepKindToString(r.step_kind);
-  }
-  py::dict trace;
-  trace["iteration"] = Copy(it).attr("astype")("int64");
-  trace["cost"] = Copy(cost);
-  trace["best_cost"] = Copy(best);
-  trace["f"] = Copy(tf);
-  trace["h"] = Copy(th);
-  trace["lambda"] = Copy(lambda);
-  trace["time"] = Copy(time);
-  trace["step_kind"] = kind;
+  py::dict trace = TraceDict(summary);
+  trace["iteration"] = trace["iteration"].attr("astype")("int64");
 
   py::dict out;
   out["x"] = x;

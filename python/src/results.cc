@@ -44,13 +44,17 @@ struct Trace {
 
 }  // namespace
 
-py::dict SummaryDict(const ceres_asker::Summary& s) {
+py::dict TraceDict(const ceres_asker::Summary& s) {
   Trace trace;
   for (const ceres_asker::IterationRecord& r : s.iterations) {
     trace.Add(r.iteration, r.cost, r.best_cost, r.f, r.h, r.lambda,
               r.cumulative_time_in_seconds,
               ceres_asker::StepKindToString(r.step_kind));
   }
+  return trace.ToDict();
+}
+
+py::dict SummaryDict(const ceres_asker::Summary& s) {
   py::dict d;
   d["method"] = ceres_asker::MethodToString(s.method);
   d["termination"] = ceres::TerminationTypeToString(s.termination_type);
@@ -67,7 +71,7 @@ py::dict SummaryDict(const ceres_asker::Summary& s) {
   d["time"] = s.total_time_in_seconds;
   d["brief_report"] = s.BriefReport();
   d["full_report"] = s.FullReport();
-  d["trace"] = trace.ToDict();
+  d["trace"] = TraceDict(s);
   return d;
 }
 

@@ -45,6 +45,9 @@ py::array_t<bool> CopyBools(const std::vector<bool>& v);
 /// counts of steps, and the per-iteration trace as arrays (iteration, cost,
 /// best_cost, f, h, lambda, time, step_kind).
 py::dict SummaryDict(const ceres_asker::Summary& summary);
+/// Just that trace: a dict of arrays iteration, cost, best_cost, f, h,
+/// lambda, time, and the list step_kind, one entry per iteration.
+py::dict TraceDict(const ceres_asker::Summary& summary);
 /// The same keys from plain Ceres (f = cost, h = 0, step_kind 'step' for a
 /// successful step, 'rejected' otherwise).
 py::dict SummaryDict(const ceres::Solver::Summary& summary);
