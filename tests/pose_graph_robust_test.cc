@@ -29,12 +29,15 @@ struct Scene {
   double extent = 0.0;
 };
 
-Scene MakeScene(int dimension, int num_poses) {
+// information_scale multiplies every edge's information: the least-squares
+// optimum stays where it is, every cost is scaled by it.
+Scene MakeScene(int dimension, int num_poses, double information_scale = 1.0) {
   Scene scene;
   SyntheticGraphOptions options;
   options.dimension = dimension;
   options.num_poses = num_poses;
   scene.clean = MakeSyntheticGraph(options, nullptr);
+  for (Edge& e : scene.clean.edges) e.information *= information_scale;
   std::string error;
   EXPECT_TRUE(ChainOdometry(scene.clean, &scene.start, &error)) << error;
   RunOptions l2;
@@ -121,8 +124,8 @@ TEST_F(PoseGraphStory, AskerRecoversTheOptimumAndTheOutliers) {
 // Without outliers, where plain Ceres with Cauchy reaches the clean optimum
 // (ATE within the success bound), ASKER must too.
 ::testing::AssertionResult AskerReachesTheCleanOptimumWhereCauchyDoes(
-    int dimension, int num_poses) {
-  const Scene scene = MakeScene(dimension, num_poses);
+    int dimension, int num_poses, double information_scale = 1.0) {
+  const Scene scene = MakeScene(dimension, num_poses, information_scale);
   const double bound = kSuccessFraction * scene.extent;
   const Outcome cauchy = RunWithOutliers(scene, PoseGraphMethod::kCeresCauchy, 0.0, OutlierModel::kUniform);
   if (cauchy.ate > bound) {
@@ -151,6 +154,46 @@ TEST(PoseGraphWithoutOutliers, AskerReachesTheCleanOptimumWhereCauchyDoes2d) {
 // default floor those blocks start where they weigh ½ and it passes.
 TEST(PoseGraphWithoutOutliers, AskerReachesTheCleanOptimumWhereCauchyDoes3d) {
   EXPECT_TRUE(AskerReachesTheCleanOptimumWhereCauchyDoes(3, 200));
+}
+
+// The same walks with every information matrix scaled by 1e-6 (costs 1e-6
+// of the above; parking-garage, Ψ = 0.63 at its optimum over 6 275 edges,
+// is of that kind). Plain Ceres is scale invariant (its damping is relative
+// to diag(JᵀJ)) and reaches the optimum. ASKER's λ floor, min_lambda =
+// 1e-5, is absolute: before the floor adapted to the step's curvature
+// (asker_minimizer.cc, lambda_floor) it outweighed the problem's curvature
+// along the steps, the steps crawled, and after 100 iterations ASKER was at
+// ATE 1.93 m (2-D, bound 0.29 m) and 3.19 m (3-D, bound 0.36 m).
+TEST(PoseGraphWithoutOutliers, AskerReachesTheCleanOptimumWhereCauchyDoesWithTinyInformation2d) {
+  EXPECT_TRUE(AskerReachesTheCleanOptimumWhereCauchyDoes(2, 250, 1e-6));
+}
+
+TEST(PoseGraphWithoutOutliers, AskerReachesTheCleanOptimumWhereCauchyDoesWithTinyInformation3d) {
+  EXPECT_TRUE(AskerReachesTheCleanOptimumWhereCauchyDoes(3, 200, 1e-6));
+}
+
+// The benchmark's 400-pose 3-D walk is not a case of the property above:
+// Cauchy reaches the clean optimum and ASKER does not (ATE 0.43 m, bound
+// 0.37 m, 14 of 35 true loop closures past τ), but not for want of
+// minimising. The smooth truncated kernel at τ² = χ²(0.99) caps a loop
+// closure's cost at τ²/4, and on this sparse walk (35 loop closures on 400
+// poses) dropping some true ones lowers Ψ: ASKER ends at Ψ 107.7 against
+// 116.1 at the clean optimum, and started at the clean optimum itself it
+// leaves it for Ψ 105.5 (docs/POSE_GRAPH.md, "No outliers, bad start").
+// What ASKER must do there is minimise its own objective at least as well
+// as the clean optimum does; a stall (as before the initial weight floor,
+// when it ended at its start) fails this.
+TEST(PoseGraphWithoutOutliers, AskerEndsNoHigherThanTheCleanOptimumOnItsObjective3d400) {
+  const Scene scene = MakeScene(3, 400);
+  RunOptions options;
+  options.method = PoseGraphMethod::kAsker;
+  RunResult result;
+  std::string error;
+  ASSERT_TRUE(RunMethod(scene.clean, scene.start, options, &result, &error)) << error;
+  const double at_optimum = EvaluateCost(scene.clean, scene.reference, Kernel::kSmoothTruncated,
+                                         RobustEdges::kLoopClosures);
+  ASSERT_GT(at_optimum, 0.0);
+  EXPECT_LE(result.final_cost, at_optimum) << result.brief_report;
 }
 
 }  // namespace

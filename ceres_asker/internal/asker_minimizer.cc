@@ -2,6 +2,7 @@
 // constants and conventions as pinned down in asker-method.md §2–6.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "ceres/loss_function.h"
@@ -157,6 +158,43 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     });
   }
 
+  // λ‖δ‖² / Σ_i ‖α_i J_i δ‖² for the step δ just computed (ambient
+  // displacement, Jacobians at the linearisation point): how much of the
+  // step's curvature λI supplies against the problem's own Gauss–Newton
+  // curvature along δ (the s correction β left out). Above 1 the damping
+  // dominates the step. Must be called before the trial is evaluated (a
+  // speculative evaluation overwrites the Jacobians).
+  double DampingShareOfStep(double lambda) const {
+    const double* u = step_solver_.ambient_delta();
+    double step2 = 0.0;
+    for (const ParameterBlock& p : data_.parameters()) {
+      if (p.constant) continue;
+      for (int c = 0; c < p.size; ++c) step2 += u[p.state_offset + c] * u[p.state_offset + c];
+    }
+    double curvature = 0.0;
+    for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+      const ResidualBlock& b = data_.residual_blocks()[i];
+      const double alpha = step_solver_.model(static_cast<int>(i)).alpha;
+      if (alpha == 0.0) continue;
+      double block = 0.0;
+      for (int row = 0; row < b.num_residuals; ++row) {
+        double jd = 0.0;
+        for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+          const double* J = b.jacobian_pointers[k];
+          if (J == nullptr) continue;
+          const ParameterBlock& p = data_.parameters()[b.parameter_blocks[k]];
+          const double* Jr = J + row * p.size;
+          const double* v = u + p.state_offset;
+          for (int c = 0; c < p.size; ++c) jd += Jr[c] * v[c];
+        }
+        block += jd * jd;
+      }
+      curvature += alpha * alpha * block;
+    }
+    return curvature > 0.0 ? lambda * step2 / curvature
+                           : std::numeric_limits<double>::infinity();
+  }
+
   // Fills restoration_ from the linearisation at θ^t.
   void PrepareRestoration() {
     RestorationInput& in = restoration_;
@@ -234,6 +272,21 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     const int max_iterations = options_.max_num_iterations;
     double lambda = options_.initial_lambda;
     double lambda_h = options_.initial_lambda_h;
+    // λ's floor: min_lambda, lowered by lambda_decrease after each kept step
+    // that λ dominated at the floor (DampingShareOfStep > 1: λ‖δ‖² above the
+    // problem's own curvature δᵀJᵀWJδ along the step). An absolute floor is
+    // not scale invariant: where the whitened costs are tiny (a pose graph
+    // whose information is small, e.g. parking-garage, Ψ = 0.63 at the
+    // optimum) min_lambda = 1e-5 outweighs JᵀWJ up to 32× along the step,
+    // the steps shrink to a crawl, and |Δf|/f falls below
+    // function_tolerance far from the minimum (ATE 6.26 m from a 6.81 m
+    // start; with the rule 0.53 m). Where the floor is small against the
+    // problem's curvature the rule never acts (measured: largest share at
+    // the floor 0.043 on Ladybug-49, 3e-5 and 3e-4 on Trafalgar-21 and -39,
+    // ≤ 0.03 on intel, FR079, M3500, sphere2500 and the generated walks),
+    // so those iterates are unchanged. A floor the linear solver cannot
+    // factor at is raised again below.
+    double lambda_floor = options_.min_lambda;
     double f, h;
     Objective(data_.squared_norms(), scales_, &f, &h);
     // Graduating: some s_i is not yet 0. Once every s_i is 0 the scales
@@ -308,15 +361,27 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       filter_.AddTemporary(f, h);
 
       // Cooperative step (eq. 13). A failed solve raises λ and tries again.
+      const double lambda_tried = lambda;
       if (!ComputeStepRaisingLambda(
               &lambda, options_.lambda_increase,
               [&](double l) { SetCooperativeModel(l, lambda_h); }, &record)) {
         return;
       }
+      // A floor lowered below min_lambda that the linear solver cannot
+      // factor at goes back up to the λ it could (never above min_lambda).
+      if (lambda > lambda_tried && lambda_floor < options_.min_lambda) {
+        lambda_floor = std::min(lambda, options_.min_lambda);
+      }
       record.lambda = lambda;
       record.lambda_h = lambda_h;
 
       BackSubstituteScales(lambda, lambda_h);
+      // Whether λ, sitting at its floor, dominated this step (see
+      // lambda_floor); measured before the trial's evaluation, which may
+      // overwrite the Jacobians.
+      const bool damping_dominated = lambda <= lambda_floor &&
+                                     !step_solver_.explicit_scales() &&
+                                     DampingShareOfStep(lambda) > 1.0;
       double trial_f = 0.0, trial_h = 0.0;
       bool acceptable = EvaluateTrial();
       if (acceptable) {
@@ -339,7 +404,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         new_f = trial_f;
         new_h = trial_h;
         last_f_change = std::abs(f - new_f);
-        lambda = std::max(lambda / options_.lambda_decrease, options_.min_lambda);
+        if (damping_dominated) lambda_floor /= options_.lambda_decrease;
+        lambda = std::max(lambda / options_.lambda_decrease, lambda_floor);
         lambda_h *= options_.lambda_h_decrease;
         const double previous_cost = current_cost_;
         KeepTrial();  // current_cost_ is now the trial's Ψ
