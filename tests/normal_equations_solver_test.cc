@@ -636,6 +636,49 @@ INSTANTIATE_TEST_SUITE_P(Preconditioners, IterativeSteps,
                                ceres::PreconditionerTypeToString(info.param));
                          });
 
+// The products' fast path for bundle adjustment's shape computes the
+// general path's arithmetic in the same order: with Ceres' inexact
+// termination (eta = 0.1, where a different bit would change the iteration
+// count) both give the same step, bit for bit, with 1 and 2 threads and a
+// constant camera (rows without a reduced block).
+template <int N>
+void ExpectProductRowsGiveTheGeneralBits() {
+  BaLike<N> ba(false);
+  ba.problem.SetParameterBlockConstant(ba.camera(0));
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE("N " + std::to_string(N) + ", threads " + std::to_string(threads));
+    ProblemData data(ba.problem, threads);
+    std::string error;
+    ASSERT_TRUE(data.Linearize(&error)) << error;
+    std::mt19937 rng(5);
+    const std::vector<BlockModel> models =
+        RandomModels(static_cast<int>(data.residual_blocks().size()), &rng);
+    NormalEquationsSolver::IterativeOptions fast;
+    fast.min_blocks_per_product_thread = 1;
+    NormalEquationsSolver::IterativeOptions general = fast;
+    general.product_rows = false;
+    NormalEquationsSolver a(data, true, nullptr, &fast);
+    NormalEquationsSolver b(data, true, nullptr, &general);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_TRUE(a.uses_product_rows());
+    EXPECT_FALSE(b.uses_product_rows());
+    for (double lambda : {1e-6, 1e-3, 1.0}) {
+      const NativeStep x = SolveNative(&a, data, models, lambda, 0.0);
+      const NativeStep y = SolveNative(&b, data, models, lambda, 0.0);
+      ASSERT_TRUE(x.ok && y.ok) << x.message << y.message;
+      EXPECT_EQ(a.last_linear_solver_iterations(), b.last_linear_solver_iterations());
+      EXPECT_EQ(0, std::memcmp(x.delta.data(), y.delta.data(),
+                               sizeof(double) * x.delta.size()))
+          << "lambda " << lambda << ": |fast − general| = " << (x.delta - y.delta).norm();
+    }
+  }
+}
+
+TEST(NormalEquationsSolver, ProductRowsGiveTheGeneralPathsBits) {
+  ExpectProductRowsGiveTheGeneralBits<6>();
+  ExpectProductRowsGiveTheGeneralBits<9>();
+}
+
 // The preconditioner matters: with SCHUR_JACOBI on bundle adjustment the
 // same accuracy takes fewer iterations than without one.
 TEST(NormalEquationsSolver, SchurJacobiNeedsFewerIterationsThanIdentity) {

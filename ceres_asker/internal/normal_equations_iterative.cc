@@ -78,6 +78,7 @@ bool NormalEquationsSolver::SolveReducedIteratively(double* tangent_delta,
     }
   }
 
+  FillProductRows();
   ConjugateGradientsOptions options;
   options.q_tolerance = iterative_options_.eta;
   options.r_tolerance = iterative_options_.r_tolerance;
@@ -134,6 +135,10 @@ void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
   ParallelFor(data_.pool(), num_e + num_free, product_threads_, [&](int c, int k) {
     ThreadScratch* s = scratch_[c].get();
     if (k >= num_e) return ApplyFree(free_rows_[k - num_e], x, s);
+    if (!product_rows_.empty()) {
+      return kernel_ == Kernel::k2x3x6 ? ApplyEliminatedRows<6>(k, x, s)
+                                       : ApplyEliminatedRows<9>(k, x, s);
+    }
     switch (kernel_) {
       case Kernel::k2x3x6: return ApplyEliminated<2, 3, 6>(k, x, s);
       case Kernel::k2x3x9: return ApplyEliminated<2, 3, 9>(k, x, s);
@@ -263,6 +268,70 @@ void NormalEquationsSolver::ApplyEliminated(int e, const double* x,
     }
     WeighRow(i, q, p, t);
     AddReducedTransposedProduct<kF>(b, p, t, ambient, s->product.data());
+  }
+}
+
+void NormalEquationsSolver::FillProductRows() {
+  if (product_rows_.empty()) return;
+  const int num_e = static_cast<int>(e_size_.size());
+  ParallelFor(data_.pool(), num_e, product_threads_, [&](int, int e) {
+    for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
+      const int i = e_rows_[k];
+      const ResidualBlock& b = data_.residual_blocks()[i];
+      const BlockModel& m = (*models_)[i];
+      ProductRow& row = product_rows_[k];
+      const double* r = data_.residuals(i);
+      const double r2 = data_.squared_norm(i);
+      row.r[0] = r[0];
+      row.r[1] = r[1];
+      // As WeighRow computes it: ((2β − β²)/‖r‖²)·(rᵀu).
+      row.g = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 : 0.0;
+      row.alpha2 = m.alpha * m.alpha;
+      row.je = b.jacobian_pointers[row.e_slot];
+      row.jf = row.f_slot >= 0 ? b.jacobian_pointers[row.f_slot] : nullptr;
+    }
+  });
+}
+
+template <int kF>
+void NormalEquationsSolver::ApplyEliminatedRows(int e, const double* x,
+                                                ThreadScratch* s) const {
+  constexpr int kE = 3;
+  const double* Einv = e_matrices_.data() + e_matrix_offset_[e];
+  const int first = e_rows_start_[e], last = e_rows_start_[e + 1];
+  const ProductRow* rows = product_rows_.data() + first;
+  double* q_all = s->row_products.data();
+  // out = α² (u − ((2β − β²)/‖r‖²)(rᵀu) r), WeighRow's arithmetic.
+  auto weigh = [](const ProductRow& row, const double* u, double* out) {
+    const double ru = row.r[0] * u[0] + row.r[1] * u[1];
+    const double c = row.g * ru;
+    out[0] = row.alpha2 * (u[0] - c * row.r[0]);
+    out[1] = row.alpha2 * (u[1] - c * row.r[1]);
+  };
+  double z[kE] = {0.0, 0.0, 0.0};
+  double t[2];
+  for (int k = 0; k < last - first; ++k) {
+    const ProductRow& row = rows[k];
+    double* q = q_all + 2 * k;
+    q[0] = q[1] = 0.0;
+    if (row.jf != nullptr) AddProduct<kF>(row.jf, x + row.f_offset, 2, kF, q);
+    weigh(row, q, t);
+    AddTransposedProduct<kE>(row.je, t, 2, kE, z);
+  }
+  double w[kE];
+  for (int r = 0; r < kE; ++r) {
+    double sum = 0.0;
+    for (int c = 0; c < kE; ++c) sum += Einv[r * kE + c] * z[c];
+    w[r] = -sum;
+  }
+  double* product = s->product.data();
+  for (int k = 0; k < last - first; ++k) {
+    const ProductRow& row = rows[k];
+    if (row.jf == nullptr) continue;
+    double* q = q_all + 2 * k;
+    AddProduct<kE>(row.je, w, 2, kE, q);
+    weigh(row, q, t);
+    AddTransposedProduct<kF>(row.jf, t, 2, kF, product + row.f_offset);
   }
 }
 

@@ -345,6 +345,21 @@ void NormalEquationsSolver::BuildStructure(
   }
 
   kernel_ = ChooseKernel();
+  if (UseProductRows()) {
+    product_rows_.resize(e_rows_.size());
+    for (size_t k = 0; k < e_rows_.size(); ++k) {
+      const ResidualBlock& b = data_.residual_blocks()[e_rows_[k]];
+      ProductRow& row = product_rows_[k];
+      for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
+        const int j = b.parameter_blocks[slot];
+        if (role_[j] == kEliminated) row.e_slot = static_cast<int>(slot);
+        if (role_[j] == kReduced) {
+          row.f_slot = static_cast<int>(slot);
+          row.f_offset = f_offset_[index_[j]];
+        }
+      }
+    }
+  }
   scratch_.resize(num_threads_);
   for (int t = 0; t < num_threads_; ++t) {
     auto s = std::make_unique<ThreadScratch>();
@@ -383,6 +398,24 @@ void NormalEquationsSolver::BuildStructure(
     }
     scratch_[t] = std::move(s);
   }
+}
+
+bool NormalEquationsSolver::UseProductRows() const {
+  if (!iterative_ || !iterative_options_.product_rows || kernel_ == Kernel::kGeneral) {
+    return false;
+  }
+  const std::vector<ParameterBlock>& params = data_.parameters();
+  for (size_t e = 0; e < e_size_.size(); ++e) {
+    if (params[e_param_[e]].manifold != nullptr) return false;
+    for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
+      int reduced = 0;
+      for (int j : data_.residual_blocks()[e_rows_[k]].parameter_blocks) {
+        if (role_[j] != kReduced) continue;
+        if (params[j].manifold != nullptr || ++reduced > 1) return false;
+      }
+    }
+  }
+  return true;
 }
 
 NormalEquationsSolver::Kernel NormalEquationsSolver::ChooseKernel() const {

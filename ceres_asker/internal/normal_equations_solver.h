@@ -60,6 +60,10 @@ class NormalEquationsSolver {
     // the problem's threads): below it a fork and join, which on a loaded
     // machine can cost a scheduler time slice, costs more than it saves.
     int min_blocks_per_product_thread = 4096;
+    // The products' fast path for bundle adjustment's shape (ProductRow
+    // below) where it applies; false keeps the general path, which the
+    // tests compare it with.
+    bool product_rows = true;
   };
 
   // data is not owned and must outlive the solver. With eliminate, the
@@ -99,6 +103,8 @@ class NormalEquationsSolver {
   // Conjugate-gradient iterations of the last Solve() (1 for a direct
   // solve, as Ceres counts them).
   int last_linear_solver_iterations() const { return last_iterations_; }
+  // Whether the iterative products take the fast path (ProductRow).
+  bool uses_product_rows() const { return !product_rows_.empty(); }
 
  private:
   struct Cholmod;
@@ -156,6 +162,27 @@ class NormalEquationsSolver {
   void AddReducedTransposedProduct(const ResidualBlock& b, int p, const double* t,
                                    double* ambient, double* product) const;
   void WeighRow(int block, const double* u, int p, double* out) const;
+  // The products' fast path, for bundle adjustment's shape (every row of an
+  // eliminated block has two residuals and at most one reduced block, and
+  // neither block has a manifold): what one row needs, copied once per
+  // Solve() in the order of e_rows_, so that the tens of products of a step
+  // stream through one array instead of gathering the models, residuals and
+  // Jacobian pointers of scattered blocks (that gather was a third of a
+  // step's time, measured on city scenes). The arithmetic is the general
+  // path's, in the same order: the bits do not change.
+  struct ProductRow {
+    const double* jf = nullptr;  // J_F (2 × f, row-major); null: no reduced block
+    const double* je = nullptr;  // J_E (2 × 3)
+    int f_offset = -1;           // of the reduced block in x
+    int f_slot = -1, e_slot = -1;
+    double alpha2 = 0.0;  // α²
+    double g = 0.0;       // (2β − β²)/‖r‖², 0 when r = 0
+    double r[2] = {0.0, 0.0};
+  };
+  bool UseProductRows() const;
+  void FillProductRows();
+  template <int kF>
+  void ApplyEliminatedRows(int e, const double* x, ThreadScratch* s) const;
   // y = M⁻¹ x with the inverted diagonal blocks.
   void ApplyPreconditioner(const double* x, double* y) const;
 
@@ -211,6 +238,7 @@ class NormalEquationsSolver {
   int max_rows_per_eliminated_ = 0;
   // Threads of the products (see IterativeOptions).
   int product_threads_ = 1;
+  std::vector<ProductRow> product_rows_;  // empty: the general path
   int last_iterations_ = 0;
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;
   std::unique_ptr<Cholmod> cholmod_;
