@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "ceres/loss_function.h"
 #include "ceres_asker/internal/filter.h"
 #include "ceres_asker/internal/minimizer.h"
 #include "ceres_asker/internal/restoration.h"
+#include "ceres_asker/internal/thread_pool.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -171,11 +173,14 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       if (p.constant) continue;
       for (int c = 0; c < p.size; ++c) step2 += u[p.state_offset + c] * u[p.state_offset + c];
     }
-    double curvature = 0.0;
-    for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+    // Per-chunk sums added in chunk order: the same bits on every run.
+    const int n = static_cast<int>(data_.residual_blocks().size());
+    const int threads = data_.pool() == nullptr ? 1 : data_.pool()->num_threads();
+    std::vector<double> chunk_curvature(static_cast<size_t>(std::max(1, std::min(threads, n))), 0.0);
+    ParallelFor(data_.pool(), n, [&](int chunk, int i) {
       const ResidualBlock& b = data_.residual_blocks()[i];
-      const double alpha = step_solver_.model(static_cast<int>(i)).alpha;
-      if (alpha == 0.0) continue;
+      const double alpha = step_solver_.model(i).alpha;
+      if (alpha == 0.0) return;
       double block = 0.0;
       for (int row = 0; row < b.num_residuals; ++row) {
         double jd = 0.0;
@@ -189,8 +194,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         }
         block += jd * jd;
       }
-      curvature += alpha * alpha * block;
-    }
+      chunk_curvature[chunk] += alpha * alpha * block;
+    });
+    double curvature = 0.0;
+    for (double c : chunk_curvature) curvature += c;
     return curvature > 0.0 ? lambda * step2 / curvature
                            : std::numeric_limits<double>::infinity();
   }
