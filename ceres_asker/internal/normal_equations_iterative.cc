@@ -78,7 +78,6 @@ bool NormalEquationsSolver::SolveReducedIteratively(double* tangent_delta,
     }
   }
 
-  FillProductRows();
   ConjugateGradientsOptions options;
   options.q_tolerance = iterative_options_.eta;
   options.r_tolerance = iterative_options_.r_tolerance;
@@ -195,6 +194,19 @@ void NormalEquationsSolver::AddReducedTransposedProduct(const ResidualBlock& b, 
   }
 }
 
+inline void NormalEquationsSolver::WeighTwoRows(int i, const double* u,
+                                               double* out) const {
+  // WeighRow's arithmetic, unrolled.
+  const BlockModel& m = (*models_)[i];
+  const double* r = data_.residuals(i);
+  const double r2 = data_.squared_norm(i);
+  const double ru = r[0] * u[0] + r[1] * u[1];
+  const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * ru : 0.0;
+  const double alpha2 = m.alpha * m.alpha;
+  out[0] = alpha2 * (u[0] - c * r[0]);
+  out[1] = alpha2 * (u[1] - c * r[1]);
+}
+
 void NormalEquationsSolver::WeighRow(int i, const double* u, int p,
                                      double* out) const {
   const BlockModel& m = (*models_)[i];
@@ -271,51 +283,23 @@ void NormalEquationsSolver::ApplyEliminated(int e, const double* x,
   }
 }
 
-void NormalEquationsSolver::FillProductRows() {
-  if (product_rows_.empty()) return;
-  const int num_e = static_cast<int>(e_size_.size());
-  ParallelFor(data_.pool(), num_e, product_threads_, [&](int, int e) {
-    for (int k = e_rows_start_[e]; k < e_rows_start_[e + 1]; ++k) {
-      const int i = e_rows_[k];
-      const ResidualBlock& b = data_.residual_blocks()[i];
-      const BlockModel& m = (*models_)[i];
-      ProductRow& row = product_rows_[k];
-      const double* r = data_.residuals(i);
-      const double r2 = data_.squared_norm(i);
-      row.r[0] = r[0];
-      row.r[1] = r[1];
-      // As WeighRow computes it: ((2β − β²)/‖r‖²)·(rᵀu).
-      row.g = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 : 0.0;
-      row.alpha2 = m.alpha * m.alpha;
-      row.je = b.jacobian_pointers[row.e_slot];
-      row.jf = row.f_slot >= 0 ? b.jacobian_pointers[row.f_slot] : nullptr;
-    }
-  });
-}
-
 template <int kF>
 void NormalEquationsSolver::ApplyEliminatedRows(int e, const double* x,
                                                 ThreadScratch* s) const {
   constexpr int kE = 3;
   const double* Einv = e_matrices_.data() + e_matrix_offset_[e];
   const int first = e_rows_start_[e], last = e_rows_start_[e + 1];
-  const ProductRow* rows = product_rows_.data() + first;
   double* q_all = s->row_products.data();
-  // out = α² (u − ((2β − β²)/‖r‖²)(rᵀu) r), WeighRow's arithmetic.
-  auto weigh = [](const ProductRow& row, const double* u, double* out) {
-    const double ru = row.r[0] * u[0] + row.r[1] * u[1];
-    const double c = row.g * ru;
-    out[0] = row.alpha2 * (u[0] - c * row.r[0]);
-    out[1] = row.alpha2 * (u[1] - c * row.r[1]);
-  };
-  double z[kE] = {0.0, 0.0, 0.0};
   double t[2];
-  for (int k = 0; k < last - first; ++k) {
-    const ProductRow& row = rows[k];
-    double* q = q_all + 2 * k;
+  double z[kE] = {0.0, 0.0, 0.0};
+  for (int k = first; k < last; ++k) {
+    const ProductRow& row = product_rows_[k];
+    double* q = q_all + 2 * (k - first);
     q[0] = q[1] = 0.0;
-    if (row.jf != nullptr) AddProduct<kF>(row.jf, x + row.f_offset, 2, kF, q);
-    weigh(row, q, t);
+    if (row.f_offset >= 0) {
+      AddProduct<kF>(row.je + row.jf_delta, x + row.f_offset, 2, kF, q);
+    }
+    WeighTwoRows(e_rows_[k], q, t);
     AddTransposedProduct<kE>(row.je, t, 2, kE, z);
   }
   double w[kE];
@@ -325,13 +309,13 @@ void NormalEquationsSolver::ApplyEliminatedRows(int e, const double* x,
     w[r] = -sum;
   }
   double* product = s->product.data();
-  for (int k = 0; k < last - first; ++k) {
-    const ProductRow& row = rows[k];
-    if (row.jf == nullptr) continue;
-    double* q = q_all + 2 * k;
+  for (int k = first; k < last; ++k) {
+    const ProductRow& row = product_rows_[k];
+    if (row.f_offset < 0) continue;
+    double* q = q_all + 2 * (k - first);
     AddProduct<kE>(row.je, w, 2, kE, q);
-    weigh(row, q, t);
-    AddTransposedProduct<kF>(row.jf, t, 2, kF, product + row.f_offset);
+    WeighTwoRows(e_rows_[k], q, t);
+    AddTransposedProduct<kF>(row.je + row.jf_delta, t, 2, kF, product + row.f_offset);
   }
 }
 

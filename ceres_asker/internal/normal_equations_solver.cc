@@ -346,20 +346,26 @@ void NormalEquationsSolver::BuildStructure(
 
   kernel_ = ChooseKernel();
   if (UseProductRows()) {
+    // The Jacobian pointers are fixed for the ProblemData's life, and a
+    // block's Jacobians are stored one after another.
     product_rows_.resize(e_rows_.size());
     for (size_t k = 0; k < e_rows_.size(); ++k) {
       const ResidualBlock& b = data_.residual_blocks()[e_rows_[k]];
       ProductRow& row = product_rows_[k];
+      const double* jf = nullptr;
       for (size_t slot = 0; slot < b.parameter_blocks.size(); ++slot) {
         const int j = b.parameter_blocks[slot];
-        if (role_[j] == kEliminated) row.e_slot = static_cast<int>(slot);
+        if (role_[j] == kEliminated) row.je = b.jacobian_pointers[slot];
         if (role_[j] == kReduced) {
-          row.f_slot = static_cast<int>(slot);
+          jf = b.jacobian_pointers[slot];
           row.f_offset = f_offset_[index_[j]];
         }
       }
+      if (jf != nullptr) row.jf_delta = static_cast<int>(jf - row.je);
     }
   }
+
+
   scratch_.resize(num_threads_);
   for (int t = 0; t < num_threads_; ++t) {
     auto s = std::make_unique<ThreadScratch>();

@@ -162,25 +162,26 @@ class NormalEquationsSolver {
   void AddReducedTransposedProduct(const ResidualBlock& b, int p, const double* t,
                                    double* ambient, double* product) const;
   void WeighRow(int block, const double* u, int p, double* out) const;
+  void WeighTwoRows(int block, const double* u, double* out) const;
   // The products' fast path, for bundle adjustment's shape (every row of an
   // eliminated block has two residuals and at most one reduced block, and
-  // neither block has a manifold): what one row needs, copied once per
-  // Solve() in the order of e_rows_, so that the tens of products of a step
-  // stream through one array instead of gathering the models, residuals and
-  // Jacobian pointers of scattered blocks (that gather was a third of a
-  // step's time, measured on city scenes). The arithmetic is the general
-  // path's, in the same order: the bits do not change.
+  // neither block has a manifold): per row of e_rows_, where its Jacobians
+  // are and where its reduced block sits in x, fixed for the ProblemData's
+  // life. Without it every row of every product walks its residual block's
+  // parameter list through role_, index_ and f_offset_ to find them, and
+  // that pointer chasing was a third of a step's time on the city scenes.
+  // 16 bytes a row: the table is paid for by the parameter-array pointers
+  // ProblemData no longer keeps per block (24 bytes a block). The
+  // arithmetic is the general path's, in the same order: the bits do not
+  // change.
   struct ProductRow {
-    const double* jf = nullptr;  // J_F (2 × f, row-major); null: no reduced block
-    const double* je = nullptr;  // J_E (2 × 3)
-    int f_offset = -1;           // of the reduced block in x
-    int f_slot = -1, e_slot = -1;
-    double alpha2 = 0.0;  // α²
-    double g = 0.0;       // (2β − β²)/‖r‖², 0 when r = 0
-    double r[2] = {0.0, 0.0};
+    const double* je = nullptr;  // J_E (2 × 3, row-major)
+    int jf_delta = 0;            // J_F (2 × f) = je + jf_delta (contiguous)
+    int f_offset = -1;           // of the reduced block in x; −1: none
   };
+  static_assert(sizeof(void*) != 8 || sizeof(ProductRow) == 16,
+                "ProductRow is stored once per observation");
   bool UseProductRows() const;
-  void FillProductRows();
   template <int kF>
   void ApplyEliminatedRows(int e, const double* x, ThreadScratch* s) const;
   // y = M⁻¹ x with the inverted diagonal blocks.

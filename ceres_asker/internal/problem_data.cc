@@ -72,7 +72,6 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   }
   // Sized once: the spans point into these arrays.
   block_parameter_indices_.resize(total);
-  block_parameter_values_.resize(total);
   block_jacobian_pointers_.resize(total);
   int jacobian_size = 0;
   int next = 0;
@@ -89,13 +88,12 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
     for (int k = 0; k < n; ++k) {
       const int j = index_of.at(values_of_block[k]);
       block_parameter_indices_[next + k] = j;
-      block_parameter_values_[next + k] = values_of_block[k];
       if (!parameters_[j].constant) {
         jacobian_size += b.num_residuals * parameters_[j].size;
       }
     }
     b.parameter_blocks = Span<const int>(block_parameter_indices_.data() + next, n);
-    b.parameter_values = block_parameter_values_.data() + next;
+    max_parameter_blocks_ = std::max(max_parameter_blocks_, n);
     b.jacobian_pointers = block_jacobian_pointers_.data() + next;
     next += n;
     if (b.loss_function != nullptr) {
@@ -103,6 +101,8 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       robust_blocks_.push_back(static_cast<int>(i));
     }
   }
+  evaluation_parameters_.assign(static_cast<size_t>(num_threads_) * max_parameter_blocks_,
+                                nullptr);
   residuals_.assign(num_residuals_, 0.0);
   jacobians_.assign(jacobian_size, 0.0);
   squared_norms_.assign(blocks_.size(), 0.0);
@@ -142,13 +142,18 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
           std::chrono::steady_clock::now()};
   if (with_jacobians) jacobians_valid_ = false;
   if (trial) trial_has_jacobians_ = false;
-  ParallelFor(pool(), n, [&](int, int i) {
+  ParallelFor(pool(), n, [&](int c, int i) {
     const ResidualBlock& b = blocks_[i];
+    const double** values = evaluation_parameters_.data() +
+                            static_cast<size_t>(c) * max_parameter_blocks_;
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      values[k] = parameters_[b.parameter_blocks[k]].values;
+    }
     double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
                 b.residual_offset;
     double** jac =
         with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
-    bool ok = b.cost_function->Evaluate(b.parameter_values, r, jac);
+    bool ok = b.cost_function->Evaluate(values, r, jac);
     double sq = 0.0;
     for (int k = 0; k < b.num_residuals; ++k) sq += r[k] * r[k];
     ok = ok && std::isfinite(sq);

@@ -47,23 +47,23 @@ class Span {
   int size_ = 0;
 };
 
-// One per residual block, 64 bytes: at a million observations every byte
+// One per residual block, 56 bytes: at a million observations every byte
 // here is a megabyte (the block's ceres::ResidualBlockId is not kept; it is
-// the problem's GetResidualBlocks()[i]).
+// the problem's GetResidualBlocks()[i]; nor are the user's parameter arrays
+// per block: Evaluate gathers them from ProblemData::parameters).
 struct ResidualBlock {
   const ceres::CostFunction* cost_function = nullptr;  // not owned
   const ceres::LossFunction* loss_function = nullptr;  // not owned; may be null
   Span<const int> parameter_blocks;  // indices into ProblemData::parameters
-  // parameter_blocks.size() entries each: the user's arrays, and where
-  // Evaluate writes each Jacobian (null for constant blocks).
-  double* const* parameter_values = nullptr;
+  // parameter_blocks.size() entries: where Evaluate writes each Jacobian
+  // (null for constant blocks), one after another from jacobian_offset.
   double* const* jacobian_pointers = nullptr;
   int num_residuals = 0;
   int residual_offset = 0;
   int jacobian_offset = 0;
   int robust_index = -1;  // index among robust blocks, −1 if plain
 };
-static_assert(sizeof(void*) != 8 || sizeof(ResidualBlock) == 64,
+static_assert(sizeof(void*) != 8 || sizeof(ResidualBlock) == 56,
               "ResidualBlock is stored once per residual block");
 
 class ProblemData {
@@ -163,7 +163,10 @@ class ProblemData {
   std::vector<ResidualBlock> blocks_;
   // The storage behind each block's spans.
   std::vector<int> block_parameter_indices_;
-  std::vector<double*> block_parameter_values_;
+  // Per thread, max_parameter_blocks_ entries: the parameter arrays of the
+  // block being evaluated.
+  std::vector<const double*> evaluation_parameters_;
+  int max_parameter_blocks_ = 0;
   std::vector<double*> block_jacobian_pointers_;
   std::vector<int> robust_blocks_;
   int ambient_size_ = 0;

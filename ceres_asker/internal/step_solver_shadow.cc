@@ -237,8 +237,8 @@ void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
   for (int i = 0; i < num_blocks; ++i) {
     const ResidualBlock& b = data->residual_blocks()[i];
     const bool with_scale = explicit_scales && b.robust_index >= 0;
-    std::vector<double*> blocks(b.parameter_values,
-                                b.parameter_values + b.parameter_blocks.size());
+    std::vector<double*> blocks;
+    for (int j : b.parameter_blocks) blocks.push_back(data->parameters()[j].values);
     if (with_scale) blocks.push_back(&scale_values_[b.robust_index]);
     shadow_ids[i] = shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
                                               nullptr, blocks);
