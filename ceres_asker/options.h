@@ -158,10 +158,17 @@ struct Options {
   double filter_margin = 1e-4;
 
   /// Levenberg–Marquardt damping of the cooperative step (supplement Alg. 2):
-  /// λ ← λ / lambda_decrease after an accepted step (never below min_lambda:
-  /// bundle adjustment has a 7-dof gauge freedom and the undamped system is
-  /// singular), reset to initial_lambda after a rejection, multiplied by
-  /// lambda_increase after a failed linear solve.
+  /// λ ← λ / lambda_decrease after an accepted step (never below its floor,
+  /// min_lambda at the start: bundle adjustment has a 7-dof gauge freedom and
+  /// the undamped system is singular), reset to initial_lambda after a
+  /// rejection, multiplied by lambda_increase after a failed linear solve.
+  /// The floor is not scale invariant, so it adapts: after a kept step at
+  /// the floor in which λ‖δ‖² exceeded the problem's own curvature
+  /// δᵀJᵀWJδ along the step, the floor is divided by lambda_decrease (and
+  /// raised again, never above min_lambda, if a solve then fails). Measured:
+  /// it never acts on the three BAL files (largest share 0.043), acts on
+  /// parking-garage (share up to 32; ATE 6.26 → 0.53 m) and on the generated
+  /// city scenes from about iteration 30 (final Ψ equal to 7 digits).
   double initial_lambda = 0.1;
   double min_lambda = 1e-5;
   double lambda_decrease = 10.0;

@@ -176,7 +176,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     // Per-chunk sums added in chunk order: the same bits on every run.
     const int n = static_cast<int>(data_.residual_blocks().size());
     const int threads = data_.pool() == nullptr ? 1 : data_.pool()->num_threads();
-    std::vector<double> chunk_curvature(static_cast<size_t>(std::max(1, std::min(threads, n))), 0.0);
+    std::vector<double>& chunk_curvature = chunk_curvature_;
+    chunk_curvature.resize(static_cast<size_t>(std::max(1, std::min(threads, n))));
+    std::fill(chunk_curvature.begin(), chunk_curvature.end(), 0.0);
     ParallelFor(data_.pool(), n, [&](int chunk, int i) {
       const ResidualBlock& b = data_.residual_blocks()[i];
       const double alpha = step_solver_.model(i).alpha;
@@ -505,6 +507,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   ProblemDataRobustGradients robust_gradients_{&data_};
   std::vector<double> plain_weights_;
   std::vector<double> gradient_;
+  // DampingShareOfStep's per-chunk sums (sized on first use, then reused).
+  mutable std::vector<double> chunk_curvature_;
 };
 
 }  // namespace
