@@ -43,11 +43,15 @@ add_library(ceres_asker
   ceres_asker/internal/kernel_convexity.cc
   ceres_asker/internal/mhq_minimizer.cc
   ceres_asker/internal/minimizer.cc
+  ceres_asker/internal/normal_equations_implicit_product.cc
   ceres_asker/internal/normal_equations_solver.cc
-  ceres_asker/internal/normal_equations_iterative.cc
+  ceres_asker/internal/normal_equations_structure.cc
   ceres_asker/internal/options.cc
   ceres_asker/internal/preconditioner_check.cc
   ceres_asker/internal/problem_data.cc
+  ceres_asker/internal/reduced_system_cholmod.cc
+  ceres_asker/internal/reduced_system_conjugate_gradients.cc
+  ceres_asker/internal/reduced_system_solver.cc
   ceres_asker/internal/restoration.cc
   ceres_asker/internal/smooth_truncated_loss.cc
   ceres_asker/internal/solve.cc

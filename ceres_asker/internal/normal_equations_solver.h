@@ -12,16 +12,24 @@
 // blocks (no residual block touches two of them: the points, in bundle
 // adjustment) is eliminated in closed form, one small dense block at a
 // time, as Ceres' Schur solvers do; the reduced system over the other
-// blocks is factored by CHOLMOD, whose symbolic analysis is done once.
+// blocks is solved by a ReducedSystemSolver (reduced_system_solver.h):
+// factored by CHOLMOD, whose symbolic analysis is done once.
 //
 // With IterativeOptions the reduced system is not formed: preconditioned
-// conjugate gradients (conjugate_gradients.h) solve it with products
-// through the eliminated blocks, S x = (Ãᵀ_F Ã_F + D_F) x − Ãᵀ_F Ã_E
-// (Ãᵀ_E Ã_E + D_E)⁻¹ Ãᵀ_E Ã_F x, recomputed from the raw Jacobians each time
-// as Ceres' implicit Schur complement does (ITERATIVE_SCHUR), or, with
-// nothing eliminated, on the whole system (CGNR). Only the diagonal blocks
-// of the reduced matrix are accumulated: with the Schur correction they are
-// the SCHUR_JACOBI preconditioner, without it JACOBI's.
+// conjugate gradients solve it with products through the eliminated blocks,
+// S x = (Ãᵀ_F Ã_F + D_F) x − Ãᵀ_F Ã_E (Ãᵀ_E Ã_E + D_E)⁻¹ Ãᵀ_E Ã_F x,
+// recomputed from the raw Jacobians each time as Ceres' implicit Schur
+// complement does (ITERATIVE_SCHUR), or, with nothing eliminated, on the
+// whole system (CGNR). Only the diagonal blocks of the reduced matrix are
+// accumulated: with the Schur correction they are the SCHUR_JACOBI
+// preconditioner, without it JACOBI's.
+//
+// Files, one idea each: normal_equations_structure.cc (the elimination
+// ordering, the reduced pattern, the sizing), normal_equations_solver.cc
+// (a step: model, elimination, assembly, back-substitution),
+// normal_equations_implicit_product.cc (S x for conjugate gradients);
+// reduced_system_cholmod.cc and reduced_system_conjugate_gradients.cc (the
+// two ReducedSystemSolvers).
 //
 // Everything is sized in the constructor; Solve() allocates nothing. The
 // per-block work runs in parallel with one accumulator of the reduced
@@ -36,9 +44,9 @@
 
 #include "ceres/ordered_groups.h"
 #include "ceres/types.h"
-#include "ceres_asker/internal/conjugate_gradients.h"
 #include "ceres_asker/internal/block_model.h"
 #include "ceres_asker/internal/problem_data.h"
+#include "ceres_asker/internal/reduced_system_solver.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -107,7 +115,6 @@ class NormalEquationsSolver {
   bool uses_product_rows() const { return !product_rows_.empty(); }
 
  private:
-  struct Cholmod;
   struct ThreadScratch;
   enum Role : char { kConstant, kEliminated, kReduced };
   // Residual, eliminated and reduced block sizes compiled into the kernels.
@@ -143,12 +150,9 @@ class NormalEquationsSolver {
   // Where block (a, b), a ≤ b, starts in block column b.
   int PairOffset(int a, int b) const;
 
-  // The iterative path (normal_equations_iterative.cc). SolveReduced
-  // solves the damped reduced system, whose diagonal blocks, gradient and
-  // right-hand side Solve() has accumulated, into tangent_delta.
-  bool SolveReducedIteratively(double* tangent_delta, std::string* message);
-  bool SolveReducedDirectly(double* tangent_delta, std::string* message);
-  // y = S x over the reduced unknowns.
+  // The implicit product of the iterative path
+  // (normal_equations_implicit_product.cc), which the conjugate-gradient
+  // ReducedSystemSolver calls: y = S x over the reduced unknowns.
   void ApplyReduced(const double* x, double* y);
   template <int kP, int kE, int kF>
   void ApplyEliminated(int e, const double* x, ThreadScratch* s) const;
@@ -184,8 +188,6 @@ class NormalEquationsSolver {
   bool UseProductRows() const;
   template <int kF>
   void ApplyEliminatedRows(int e, const double* x, ThreadScratch* s) const;
-  // y = M⁻¹ x with the inverted diagonal blocks.
-  void ApplyPreconditioner(const double* x, double* y) const;
 
   const ProblemData& data_;
   std::string error_;
@@ -229,20 +231,21 @@ class NormalEquationsSolver {
   Kernel kernel_ = Kernel::kGeneral;
 
   // The iterative path: the diagonal blocks only, with or without their
-  // Schur correction; the damping D_F and right-hand side of the reduced
-  // system; the solution; the conjugate gradients' work vectors.
+  // Schur correction; the damping D_F of the reduced system (for the
+  // products).
   bool iterative_ = false;
   IterativeOptions iterative_options_;
   bool diagonal_schur_correction_ = true;
-  std::vector<double> damping_, reduced_rhs_, reduced_solution_;
-  std::unique_ptr<ConjugateGradients> cg_;
+  std::vector<double> damping_;
   int max_rows_per_eliminated_ = 0;
   // Threads of the products (see IterativeOptions).
   int product_threads_ = 1;
   std::vector<ProductRow> product_rows_;  // empty: the general path
   int last_iterations_ = 0;
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;
-  std::unique_ptr<Cholmod> cholmod_;
+  // Null when nothing is reduced. Declared last: its conjugate-gradient
+  // version calls ApplyReduced, which reads the members above.
+  std::unique_ptr<ReducedSystemSolver> reduced_solver_;
 };
 
 }  // namespace internal

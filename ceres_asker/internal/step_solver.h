@@ -18,9 +18,11 @@
 //   scaled residual, and the quadratic model of μ_h h in (q, g).
 //
 // Files, one per way of solving a step: step_solver.cc (what every path
-// shares, and the native path's glue), normal_equations_solver.cc (native,
-// direct), normal_equations_iterative.cc (native, conjugate gradients),
-// step_solver_shadow.cc (Ceres on the shadow problem).
+// shares, and the native path's glue), normal_equations_solver.h (native:
+// the points eliminated, then the reduced system solved by CHOLMOD,
+// reduced_system_cholmod.cc, or by conjugate gradients,
+// reduced_system_conjugate_gradients.cc), step_solver_shadow.cc (Ceres on
+// the shadow problem).
 //
 // By default (Options::step_linear_solver = kNative, eliminated scales, and
 // a linear_solver_type it takes) a NormalEquationsSolver solves the

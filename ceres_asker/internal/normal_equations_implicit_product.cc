@@ -1,6 +1,8 @@
-// The iterative path of NormalEquationsSolver (ITERATIVE_SCHUR, CGNR): the
-// reduced system solved by preconditioned conjugate gradients with products
-// through the eliminated blocks, recomputed from the raw Jacobians.
+// The implicit Schur product of NormalEquationsSolver's iterative path
+// (ITERATIVE_SCHUR, CGNR): y = S x over the reduced unknowns, computed
+// through the eliminated blocks from the raw Jacobians, as Ceres'
+// ImplicitSchurComplement does. The conjugate gradients that call it are
+// reduced_system_conjugate_gradients.cc.
 //
 // With Ã_i = α_i M_i J_i P_i, M_i = I − (β_i/‖r_i‖²) r_i r_iᵀ (symmetric),
 // Ã_xᵀ Ã_y = α_i² P_xᵀ J_xᵀ M_i² J_y P_y and M_i² = I − c_i r_i r_iᵀ with
@@ -9,7 +11,6 @@
 // per eliminated block its stored (Ãᵀ_E Ã_E + D_E)⁻¹ (the back-substitution
 // needs it too). Neither Ã nor the reduced matrix is ever formed.
 #include <algorithm>
-#include <sstream>
 
 #include "ceres_asker/internal/normal_equations_scratch.h"
 #include "ceres_asker/internal/normal_equations_solver.h"
@@ -43,84 +44,6 @@ inline void AddTransposedProduct(const double* __restrict J,
 }
 
 }  // namespace
-
-bool NormalEquationsSolver::SolveReducedIteratively(double* tangent_delta,
-                                                    std::string* message) {
-  const int num_f = static_cast<int>(f_size_.size());
-  ThreadScratch* total = scratch_[0].get();
-  const bool preconditioned =
-      iterative_options_.preconditioner != ceres::IDENTITY;
-  if (preconditioned) {
-    // The damped diagonal blocks (full and symmetric) are inverted in
-    // place: they are the preconditioner's blocks from here on.
-    for (const auto& scratch : scratch_) scratch->failed_block = -1;
-    ParallelFor(data_.pool(), num_f, [&](int c, int b) {
-      double* block = total->values + colptr_[f_offset_[b]];
-      ThreadScratch* s = scratch_[c].get();
-      if (s->failed_block < 0 &&
-          !InvertPositiveDefinite<0>(block, f_size_[b], s->inverse.data())) {
-        s->failed_block = b;
-      }
-    });
-    int failed = -1;
-    for (const auto& scratch : scratch_) {
-      if (failed < 0) failed = scratch->failed_block;
-    }
-    if (failed >= 0) {
-      if (message != nullptr) {
-        std::ostringstream out;
-        out << "the preconditioner's block of parameter block "
-            << f_param_[failed] << " is not positive definite";
-        *message = out.str();
-      }
-      last_iterations_ = 0;
-      return false;
-    }
-  }
-
-  ConjugateGradientsOptions options;
-  options.q_tolerance = iterative_options_.eta;
-  options.r_tolerance = iterative_options_.r_tolerance;
-  options.min_num_iterations = iterative_options_.min_num_iterations;
-  options.max_num_iterations = iterative_options_.max_num_iterations;
-  const ConjugateGradientsTermination termination = cg_->Solve(
-      options, [this](const double* x, double* y) { ApplyReduced(x, y); },
-      preconditioned ? ConjugateGradients::Product(
-                           [this](const double* x, double* y) {
-                             ApplyPreconditioner(x, y);
-                           })
-                     : ConjugateGradients::Product(),
-      reduced_rhs_.data(), reduced_solution_.data());
-  last_iterations_ = cg_->num_iterations();
-  if (termination == ConjugateGradientsTermination::kFailure) {
-    if (message != nullptr) *message = cg_->message();
-    return false;
-  }
-  const double* x = reduced_solution_.data();
-  for (int b = 0; b < num_f; ++b) {
-    const ParameterBlock& q = data_.parameters()[f_param_[b]];
-    std::copy(x + f_offset_[b], x + f_offset_[b] + f_size_[b],
-              tangent_delta + q.tangent_offset);
-  }
-  return true;
-}
-
-void NormalEquationsSolver::ApplyPreconditioner(const double* x,
-                                                double* y) const {
-  const double* blocks = scratch_[0]->values;
-  const int num_f = static_cast<int>(f_size_.size());
-  for (int b = 0; b < num_f; ++b) {
-    const int n = f_size_[b];
-    const double* m = blocks + colptr_[f_offset_[b]];
-    const double* xb = x + f_offset_[b];
-    double* yb = y + f_offset_[b];
-    for (int r = 0; r < n; ++r) {
-      double sum = 0.0;
-      for (int c = 0; c < n; ++c) sum += m[r * n + c] * xb[c];
-      yb[r] = sum;
-    }
-  }
-}
 
 void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
   const int num_e = static_cast<int>(e_size_.size());
