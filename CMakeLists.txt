@@ -41,6 +41,7 @@ add_library(ceres_asker
   ceres_asker/internal/filter.cc
   ceres_asker/internal/half_quadratic.cc
   ceres_asker/internal/kernel_convexity.cc
+  ceres_asker/internal/linear_model_solver.cc
   ceres_asker/internal/mhq_minimizer.cc
   ceres_asker/internal/minimizer.cc
   ceres_asker/internal/normal_equations_implicit_product.cc
@@ -56,6 +57,7 @@ add_library(ceres_asker
   ceres_asker/internal/smooth_truncated_loss.cc
   ceres_asker/internal/solve.cc
   ceres_asker/internal/step_solver.cc
+  ceres_asker/internal/step_solver_native.cc
   ceres_asker/internal/step_solver_shadow.cc
   ceres_asker/internal/summary.cc
   ceres_asker/internal/thread_pool.cc

@@ -1,11 +1,10 @@
+// What every way of solving a step shares (step_solver.h): the bounds, the
+// zero-step rule, the step's displacements and its checks.
 #include "ceres_asker/internal/step_solver.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
-
-#include "glog/logging.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -18,30 +17,6 @@ constexpr double kZeroStepLambda = 1e12;
 constexpr double kStationaryGradient = 1e-10;
 
 }  // namespace
-
-bool StepSolver::NativeApplies() const {
-  // Ceres re-derives the factorisation's pattern from each Jacobian's
-  // non-zeros (exact zeros of blocks a truncated kernel gave up on); the
-  // native solvers keep the structural pattern, so Ceres does these.
-  if (options_.dynamic_sparsity) return false;
-  switch (options_.linear_solver_type) {
-    case ceres::SPARSE_SCHUR:
-    case ceres::DENSE_SCHUR:
-    case ceres::SPARSE_NORMAL_CHOLESKY:
-    case ceres::DENSE_NORMAL_CHOLESKY:
-      return true;
-    case ceres::ITERATIVE_SCHUR:
-      // The visibility-based preconditioners are Ceres' only.
-      return options_.preconditioner_type == ceres::IDENTITY ||
-             options_.preconditioner_type == ceres::JACOBI ||
-             options_.preconditioner_type == ceres::SCHUR_JACOBI;
-    case ceres::CGNR:
-      return options_.preconditioner_type == ceres::IDENTITY ||
-             options_.preconditioner_type == ceres::JACOBI;
-    default:
-      return false;
-  }
-}
 
 void StepSolver::ReadBounds(const ceres::Problem& problem) {
   lower_bounds_.clear();
@@ -82,8 +57,7 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
                        bool native)
     : data_(data),
       explicit_scales_(explicit_scales),
-      relative_damping_floor_(relative_damping_floor),
-      options_(solver_options) {
+      relative_damping_floor_(relative_damping_floor) {
   const int num_blocks = static_cast<int>(data->residual_blocks().size());
   const int num_robust = data->num_robust();
   models_.assign(num_blocks, BlockModel());
@@ -100,47 +74,12 @@ StepSolver::StepSolver(ProblemData* data, const ceres::Problem& problem,
   // (Solve() has checked that every variable block's box is not empty).
   ReadBounds(problem);
   ProjectOntoBounds();
-  if (native && !explicit_scales && NativeApplies()) {
-    const ceres::LinearSolverType type = options_.linear_solver_type;
-    const bool eliminate = type == ceres::SPARSE_SCHUR || type == ceres::DENSE_SCHUR ||
-                           type == ceres::ITERATIVE_SCHUR;
-    NormalEquationsSolver::IterativeOptions iterative;
-    iterative.preconditioner = options_.preconditioner_type;
-    iterative.eta = options_.eta;
-    iterative.min_num_iterations = options_.min_linear_solver_iterations;
-    iterative.max_num_iterations = options_.max_linear_solver_iterations;
-    const bool inexact = type == ceres::ITERATIVE_SCHUR || type == ceres::CGNR;
-    native_ = std::make_unique<NormalEquationsSolver>(
-        *data, eliminate, options_.linear_solver_ordering.get(),
-        inexact ? &iterative : nullptr);
-    if (native_->ok()) return;
-    // Ceres reports what is wrong with the structure when it solves.
-    VLOG(1) << "native step solver not used: " << native_->error();
-    native_.reset();
-  }
-
-  BuildShadowProblem(problem);
+  linear_solver_ = CreateLinearModelSolver(this, problem, solver_options, native);
 }
 
 StepSolver::~StepSolver() { Finish(); }
 
-void StepSolver::Reject() {
-  if (native_ != nullptr) {
-    if (native_trial_pending_ && state_ != nullptr) data_->RestoreState(*state_);
-    native_trial_pending_ = false;
-    return;
-  }
-  if (!worker_.joinable()) return;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (phase_ == Phase::kTrialReady) {
-      phase_ = Phase::kRejected;
-      changed_.notify_all();
-    }
-  }
-  worker_.join();
-  phase_ = Phase::kIdle;
-}
+void StepSolver::Reject() { linear_solver_->Reject(); }
 
 void StepSolver::Finish() { Reject(); }
 
@@ -171,13 +110,10 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
                                double max_relative_block_step,
                                std::string* message) {
   state_ = &state;
-  native_trial_pending_ = false;
-  StepStatus status = native_ != nullptr ? ComputeNative(lambda, message)
-                      : persistent_      ? ComputePersistent(lambda, message)
-                                         : ComputeOnce(lambda, message);
+  StepStatus status = linear_solver_->Solve(lambda, message);
   if (status == StepStatus::kLinearSolverFailure &&
       (lambda >= kZeroStepLambda ||
-       refused_gradient_max_norm_ <= kStationaryGradient)) {
+       linear_solver_->refused_gradient_max_norm() <= kStationaryGradient)) {
     // The model's decrease is below round-off, so Ceres refuses the step;
     // the step is δ = 0 (with explicit scales, the scales stay too).
     data_->RestoreState(state);
@@ -190,35 +126,6 @@ StepStatus StepSolver::Compute(double lambda, const std::vector<double>& state,
     return status;
   }
   return FinishStep(state, max_relative_block_step, message);
-}
-
-StepStatus StepSolver::ComputeNative(double lambda, std::string* message) {
-  if (!data_->jacobians_valid()) {
-    // After a refused speculative trial: the parameters hold the
-    // linearisation point again.
-    std::string error;
-    if (!data_->Linearize(&error)) {
-      if (message != nullptr) *message = error;
-      refused_gradient_max_norm_ = std::numeric_limits<double>::infinity();
-      return StepStatus::kLinearSolverFailure;
-    }
-  }
-  double gradient_max_norm = 0.0;
-  if (!native_->Solve(modeler_, &models_, lambda, relative_damping_floor_,
-                      tangent_delta_.data(), &gradient_max_norm, message)) {
-    refused_gradient_max_norm_ = gradient_max_norm;
-    return StepStatus::kLinearSolverFailure;
-  }
-  if (!data_->SetStatePlus(*state_, tangent_delta_.data())) {
-    if (message != nullptr) *message = "Manifold::Plus failed on the step";
-    return StepStatus::kInvalidStep;
-  }
-  // The step's tangent and ambient displacements are recomputed from the
-  // projected trial (FinishStep), so the scales' back-substitution sees the
-  // step that was taken.
-  ProjectOntoBounds();
-  native_trial_pending_ = true;
-  return StepStatus::kSuccess;
 }
 
 StepStatus StepSolver::FinishStep(const std::vector<double>& state,
@@ -257,10 +164,6 @@ StepStatus StepSolver::FinishStep(const std::vector<double>& state,
     return StepStatus::kInvalidStep;
   }
   return StepStatus::kSuccess;
-}
-
-int StepSolver::last_linear_solver_iterations() const {
-  return native_ != nullptr ? native_->last_linear_solver_iterations() : 1;
 }
 
 double StepSolver::ResidualDotJacobianDelta(int block) const {

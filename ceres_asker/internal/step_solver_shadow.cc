@@ -1,25 +1,136 @@
-// The Ceres step path of StepSolver: the shadow ceres::Problem over the
-// user's parameter arrays whose residual blocks hold the linear model, and
-// the ceres::Solve that computes the steps on it — one per step (explicit
-// scales) or one persistent Solve steered through the EvaluationCallback
-// (step_solver.h explains the protocol). Used where the native solver does
-// not apply (DENSE_QR, the CLUSTER_* and SUBSET preconditioners, explicit
-// scale blocks) or when Options::step_linear_solver = kCeres.
+// The Ceres way of solving a step (linear_model_solver.h): the shadow
+// ceres::Problem over the user's parameter arrays whose residual blocks hold
+// the linear model of step_solver.h, and the ceres::Solve that computes the
+// steps on it. Used where the native solver does not apply (DENSE_QR, the
+// CLUSTER_* and SUBSET preconditioners, explicit scale blocks) or when
+// Options::step_linear_solver = kCeres.
+//
+// The model is handed to Ceres as a shadow ceres::Problem over the user's
+// own parameter arrays, built once: each residual block is a
+// LinearModelCost wrapping its block's linearisation.
+//
+// Eliminated scales (the default) run ONE ceres::Solve for many steps, so
+// that Ceres' preprocessing (program, ordering, symbolic factorisation) is
+// paid once instead of every iteration. The Solve runs on a worker thread
+// and is steered through the shadow problem's EvaluationCallback: when
+// Ceres asks for the cost of its trial point, the worker hands the trial
+// (already in the parameter arrays) to the method and waits. If the method
+// keeps it (Accept, then the next Compute), the model returns a zero cost so
+// Ceres accepts and linearises there — with the model the method has set
+// meanwhile. If the method refuses it (Reject), the model fails to evaluate,
+// Ceres rejects the step and the iteration callback ends the Solve; the next
+// Compute starts a new one; so does a change of λ, since Ceres' damping is
+// fixed for a Solve (λ changes only for the first few steps, until it
+// reaches its floor, and after a refusal). Ceres judges a step by comparing
+// costs across linearisations, which here belong to different models; so
+// one more residual block, with a zero Jacobian, adds a constant to Ceres'
+// cost that falls by far more than any model change with every kept step
+// (OffsetCost). Ceres then accepts every kept trial, and the step it
+// computes is untouched.
+//
+// Explicit scales keep the simple form: one one-iteration Solve per step,
+// whose model value at the trial point makes Ceres accept it.
+//
+// Damping is λI with a relative floor:
+// Ceres' LM adds clamp(diag(JᵀJ), min_lm_diagonal, ∞) / radius, so with
+// radius = 1/η and min_lm_diagonal = λ/η (no Jacobi scaling) coordinate k
+// gets max(λ, η (JᵀJ)_kk); with η = 0, min = max_lm_diagonal = 1 and
+// radius = 1/λ it is exactly λI.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "ceres/cost_function.h"
 #include "ceres/manifold.h"
 #include "ceres/sized_cost_function.h"
+#include "ceres/evaluation_callback.h"
+#include "ceres_asker/internal/linear_model_solver.h"
 #include "ceres_asker/internal/step_solver.h"
 #include "glog/logging.h"
 
 namespace ceres_asker {
 namespace internal {
+
+// Ceres on the shadow problem (see above). The shadow problem's
+// EvaluationCallback is this object: it computes the ambient displacement
+// of every parameter block before Ceres evaluates the model, and steers the
+// persistent Solve.
+class ShadowLinearModelSolver final : public LinearModelSolver,
+                                     public ceres::EvaluationCallback {
+ public:
+  ShadowLinearModelSolver(StepSolver* step, const ceres::Problem& problem,
+                         const ceres::Solver::Options& solver_options);
+  ~ShadowLinearModelSolver() override { Reject(); }
+
+  StepStatus Solve(double lambda, std::string* message) override {
+    return persistent_ ? ComputePersistent(lambda, message)
+                       : ComputeOnce(lambda, message);
+  }
+  void Accept() override {}
+  void Reject() override;
+  bool takes_modeler() const override { return persistent_; }
+  bool native() const override { return false; }
+  int last_linear_solver_iterations() const override { return 1; }
+
+  void PrepareForEvaluation(bool evaluate_jacobians,
+                            bool new_evaluation_point) override;
+
+  // For the model's cost functions.
+  enum class Phase {
+    kIdle,        // no Solve in progress
+    kStarting,    // a Solve has started but not yet linearised
+    kSolving,     // Ceres has linearised and is solving
+    kTrialReady,  // Ceres waits in the trial evaluation for a decision
+    kAccepted,    // the trial is kept: evaluate it as cost 0
+    kRejected,    // the trial is refused: fail its evaluation
+    kNoStep,      // Ceres could not compute a step
+    kEnded,       // the Solve returned
+  };
+  Phase phase() const { return phase_.load(std::memory_order_acquire); }
+  bool persistent() const { return persistent_; }
+  // The constant OffsetCost adds to Ceres' cost: falls with each kept step.
+  double cost_offset() const {
+    const int level = offset_level_.load(std::memory_order_acquire) +
+                      (phase() == Phase::kAccepted ? 1 : 0);
+    return 1e200 * (1.0 - 1e-7 * level);
+  }
+  const StepSolver& step() const { return step_; }
+
+ private:
+  class Steering;
+  void BuildShadowProblem(const ceres::Problem& problem);
+  StepStatus ComputeOnce(double lambda, std::string* message);
+  StepStatus ComputePersistent(double lambda, std::string* message);
+  // The status and message of a Solve that ended without a step.
+  StepStatus CeresFailure(std::string* message);
+  void SetDamping(double lambda);
+  void RunSolve();
+
+  StepSolver& step_;
+  ceres::Solver::Options options_;
+  std::unique_ptr<ceres::Problem> shadow_;
+
+  // Persistent Solve (eliminated scales).
+  bool persistent_ = false;
+  double solve_lambda_ = 0.0;  // λ of the Solve in progress
+  // A Steering, held by its base class so that it can be defined below
+  // the cost functions.
+  std::unique_ptr<ceres::IterationCallback> steering_;
+  std::atomic<Phase> phase_{Phase::kIdle};
+  std::atomic<int> offset_level_{0};
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::thread worker_;
+};
+
 namespace {
 
 // Jδ for one residual block, into out (num_residuals).
@@ -47,9 +158,13 @@ void JacobianTimesDelta(const ProblemData& data, int block,
 // called once per block and evaluation, so lookups matter.
 class LinearModelCost final : public ceres::CostFunction {
  public:
-  LinearModelCost(const StepSolver* solver, int block, bool with_scale)
-      : solver_(solver), block_(block), with_scale_(with_scale) {
-    const ProblemData* data = &solver->data();
+  LinearModelCost(const ShadowLinearModelSolver* shadow, int block,
+                  bool with_scale)
+      : shadow_(shadow),
+        step_(&shadow->step()),
+        block_(block),
+        with_scale_(with_scale) {
+    const ProblemData* data = &step_->data();
     const ResidualBlock& b = data->residual_blocks()[block];
     num_user_blocks_ = static_cast<int>(b.parameter_blocks.size());
     r_ = data->residuals(block);
@@ -64,41 +179,41 @@ class LinearModelCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const int p = num_residuals();
-    if (solver_->persistent()) {
+    if (shadow_->persistent()) {
       // Jacobians are only asked for at the linearisation point, where the
       // model is ε r; a trial's cost only tells Ceres the method's decision.
       if (jacobians == nullptr) {
-        const StepSolver::Phase phase = solver_->phase();
-        if (phase == StepSolver::Phase::kRejected) return false;
-        if (phase == StepSolver::Phase::kAccepted) {
+        const ShadowLinearModelSolver::Phase phase = shadow_->phase();
+        if (phase == ShadowLinearModelSolver::Phase::kRejected) return false;
+        if (phase == ShadowLinearModelSolver::Phase::kAccepted) {
           std::fill(residuals, residuals + p, 0.0);
           return true;
         }
-      } else if (solver_->fused()) {
+      } else if (step_->fused()) {
         // A linearisation: the ProblemData holds this point's residuals
         // and Jacobians; the block's model is computed here, in Ceres'
         // parallel loop.
-        *solver_->mutable_model(block_) =
-            solver_->modeler()->Model(block_, *r2_);
+        *step_->mutable_model(block_) =
+            step_->modeler()->Model(block_, *r2_);
       }
     }
-    const BlockModel& m = solver_->model(block_);
+    const BlockModel& m = step_->model(block_);
     const double* r = r_;
     const double r2 = *r2_;
     const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
 
     double scale_term = 0.0;
-    if (solver_->persistent()) {
+    if (shadow_->persistent()) {
       for (int k = 0; k < p; ++k) residuals[k] = m.epsilon * r[k];
     } else {
-      JacobianTimesDelta(solver_->data(), block_, solver_->ambient_delta(),
+      JacobianTimesDelta(step_->data(), block_, step_->ambient_delta(),
                          residuals);
       double dot = 0.0;
       for (int k = 0; k < p; ++k) dot += r[k] * residuals[k];
       if (with_scale_) {
         const double ds = parameters[num_user_blocks_][0] -
-                          solver_->scale_origin(robust_index_);
-        scale_term = solver_->scale_coefficient(block_) * ds;
+                          step_->scale_origin(robust_index_);
+        scale_term = step_->scale_coefficient(block_) * ds;
       }
       for (int k = 0; k < p; ++k) {
         residuals[k] = (m.epsilon + scale_term) * r[k] +
@@ -121,7 +236,7 @@ class LinearModelCost final : public ceres::CostFunction {
     if (with_scale_) {
       double* out = jacobians[num_user_blocks_];
       if (out != nullptr) {
-        const double c = solver_->scale_coefficient(block_);
+        const double c = step_->scale_coefficient(block_);
         for (int k = 0; k < p; ++k) out[k] = c * r[k];
       }
     }
@@ -129,7 +244,8 @@ class LinearModelCost final : public ceres::CostFunction {
   }
 
  private:
-  const StepSolver* solver_;
+  const ShadowLinearModelSolver* shadow_;
+  const StepSolver* step_;
   int block_;
   bool with_scale_;
   int num_user_blocks_ = 0;
@@ -169,19 +285,20 @@ class ScalePriorCost final : public ceres::SizedCostFunction<1, 1> {
 // keeps its specialised Schur eliminator.
 class OffsetCost final : public ceres::CostFunction {
  public:
-  OffsetCost(const StepSolver* solver, int num_residuals, int parameter_size)
-      : solver_(solver) {
+  OffsetCost(const ShadowLinearModelSolver* shadow, int num_residuals,
+             int parameter_size)
+      : shadow_(shadow) {
     set_num_residuals(num_residuals);
     mutable_parameter_block_sizes()->push_back(parameter_size);
   }
   bool Evaluate(double const* const* /*parameters*/, double* residuals,
                 double** jacobians) const override {
     if (jacobians == nullptr &&
-        solver_->phase() == StepSolver::Phase::kRejected) {
+        shadow_->phase() == ShadowLinearModelSolver::Phase::kRejected) {
       return false;
     }
     std::fill(residuals, residuals + num_residuals(), 0.0);
-    residuals[0] = std::sqrt(2.0 * solver_->cost_offset());
+    residuals[0] = std::sqrt(2.0 * shadow_->cost_offset());
     if (jacobians != nullptr && jacobians[0] != nullptr) {
       std::fill(jacobians[0],
                 jacobians[0] + num_residuals() * parameter_block_sizes()[0],
@@ -191,16 +308,16 @@ class OffsetCost final : public ceres::CostFunction {
   }
 
  private:
-  const StepSolver* solver_;
+  const ShadowLinearModelSolver* shadow_;
 };
 
 }  // namespace
 
 // Ends the persistent Solve when a step could not be computed or was
 // refused, so that a fresh Solve starts from the method's next model.
-class StepSolver::Steering final : public ceres::IterationCallback {
+class ShadowLinearModelSolver::Steering final : public ceres::IterationCallback {
  public:
-  explicit Steering(StepSolver* solver) : solver_(solver) {}
+  explicit Steering(ShadowLinearModelSolver* solver) : solver_(solver) {}
   ceres::CallbackReturnType operator()(
       const ceres::IterationSummary& summary) override {
     VLOG(2) << "Ceres iteration " << summary.iteration << " valid "
@@ -219,13 +336,33 @@ class StepSolver::Steering final : public ceres::IterationCallback {
   }
 
  private:
-  StepSolver* solver_;
+  ShadowLinearModelSolver* solver_;
 };
 
-void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
-  const int num_blocks = static_cast<int>(data_->residual_blocks().size());
-  ProblemData* data = data_;
-  const bool explicit_scales = explicit_scales_;
+ShadowLinearModelSolver::ShadowLinearModelSolver(
+    StepSolver* step, const ceres::Problem& problem,
+    const ceres::Solver::Options& solver_options)
+    : step_(*step), options_(solver_options) {
+  BuildShadowProblem(problem);
+}
+
+void ShadowLinearModelSolver::Reject() {
+  if (!worker_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (phase_ == Phase::kTrialReady) {
+      phase_ = Phase::kRejected;
+      changed_.notify_all();
+    }
+  }
+  worker_.join();
+  phase_ = Phase::kIdle;
+}
+
+void ShadowLinearModelSolver::BuildShadowProblem(const ceres::Problem& problem) {
+  const int num_blocks = static_cast<int>(step_.data_->residual_blocks().size());
+  ProblemData* data = step_.data_;
+  const bool explicit_scales = step_.explicit_scales_;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -239,14 +376,14 @@ void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
     const bool with_scale = explicit_scales && b.robust_index >= 0;
     std::vector<double*> blocks;
     for (int j : b.parameter_blocks) blocks.push_back(data->parameters()[j].values);
-    if (with_scale) blocks.push_back(&scale_values_[b.robust_index]);
+    if (with_scale) blocks.push_back(&step_.scale_values_[b.robust_index]);
     shadow_ids[i] = shadow_->AddResidualBlock(new LinearModelCost(this, i, with_scale),
                                               nullptr, blocks);
     if (with_scale) {
       shadow_->AddResidualBlock(
-          new ScalePriorCost(&prior_sqrt_q_, &prior_g_, &scale_origin_,
+          new ScalePriorCost(&step_.prior_sqrt_q_, &step_.prior_g_, &step_.scale_origin_,
                              b.robust_index),
-          nullptr, &scale_values_[b.robust_index]);
+          nullptr, &step_.scale_values_[b.robust_index]);
     }
   }
   // The SUBSET preconditioner names the user's residual blocks; the
@@ -291,9 +428,9 @@ void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
       continue;
     }
     // The bounds ReadBounds() took from the user's problem.
-    for (int k = 0; k < p.size && !lower_bounds_.empty(); ++k) {
-      const double lo = lower_bounds_[p.state_offset + k];
-      const double hi = upper_bounds_[p.state_offset + k];
+    for (int k = 0; k < p.size && !step_.lower_bounds_.empty(); ++k) {
+      const double lo = step_.lower_bounds_[p.state_offset + k];
+      const double hi = step_.upper_bounds_[p.state_offset + k];
       if (lo > -std::numeric_limits<double>::max()) {
         shadow_->SetParameterLowerBound(p.values, k, lo);
       }
@@ -333,10 +470,10 @@ void StepSolver::BuildShadowProblem(const ceres::Problem& problem) {
   }
 }
 
-void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
+void ShadowLinearModelSolver::PrepareForEvaluation(bool evaluate_jacobians,
                                       bool /*new_evaluation_point*/) {
   if (!persistent_) {
-    ComputeAmbientDelta();
+    step_.ComputeAmbientDelta();
     return;
   }
   std::unique_lock<std::mutex> lock(mutex_);
@@ -360,7 +497,7 @@ void StepSolver::PrepareForEvaluation(bool evaluate_jacobians,
   });
 }
 
-void StepSolver::RunSolve() {
+void ShadowLinearModelSolver::RunSolve() {
   ceres::Solve(options_, shadow_.get(), &ceres_summary_);
   VLOG(1) << "persistent Solve ended after " << ceres_summary_.iterations.size()
           << " iterations: preprocessor "
@@ -374,14 +511,14 @@ void StepSolver::RunSolve() {
   changed_.notify_all();
 }
 
-void StepSolver::SetDamping(double lambda) {
+void ShadowLinearModelSolver::SetDamping(double lambda) {
   // Ceres' LM adds clamp((JᵀJ)_kk, min_lm_diagonal, max_lm_diagonal) / radius
   // to coordinate k. The radius never changes within a Solve: every kept
   // step has relative decrease ≥ 1, which would grow it, and
   // max_trust_region_radius caps it at its initial value.
-  if (relative_damping_floor_ > 0.0) {
-    options_.initial_trust_region_radius = 1.0 / relative_damping_floor_;
-    options_.min_lm_diagonal = lambda / relative_damping_floor_;
+  if (step_.relative_damping_floor_ > 0.0) {
+    options_.initial_trust_region_radius = 1.0 / step_.relative_damping_floor_;
+    options_.min_lm_diagonal = lambda / step_.relative_damping_floor_;
     options_.max_lm_diagonal = std::numeric_limits<double>::max();
   } else {
     options_.initial_trust_region_radius = 1.0 / lambda;
@@ -392,12 +529,12 @@ void StepSolver::SetDamping(double lambda) {
       persistent_ ? options_.initial_trust_region_radius : 1e32;
 }
 
-StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
+StepStatus ShadowLinearModelSolver::ComputePersistent(double lambda, std::string* message) {
   if (worker_.joinable() && lambda != solve_lambda_) {
     // The damping is fixed for a Solve: end it (Ceres writes back its last
     // point) and start again from the method's current one.
     Reject();
-    data_->RestoreState(*state_);
+    step_.data_->RestoreState(*step_.state_);
   }
   std::unique_lock<std::mutex> lock(mutex_);
   if (worker_.joinable() && phase_ == Phase::kTrialReady) {
@@ -411,11 +548,11 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
       worker_.join();
       lock.lock();
     }
-    if (modeler_ != nullptr && !data_->jacobians_valid()) {
+    if (step_.modeler_ != nullptr && !step_.data_->jacobians_valid()) {
       // After a refused speculative trial: the Solve's first linearisation
       // needs the Jacobians at its start.
       std::string error;
-      if (!data_->Linearize(&error)) {
+      if (!step_.data_->Linearize(&error)) {
         if (message != nullptr) *message = error;
         return StepStatus::kLinearSolverFailure;
       }
@@ -441,7 +578,7 @@ StepStatus StepSolver::ComputePersistent(double lambda, std::string* message) {
   return CeresFailure(message);
 }
 
-StepStatus StepSolver::CeresFailure(std::string* message) {
+StepStatus ShadowLinearModelSolver::CeresFailure(std::string* message) {
   const bool failed = ceres_summary_.termination_type == ceres::FAILURE;
   if (message != nullptr) {
     *message = failed ? ceres_summary_.message
@@ -458,8 +595,8 @@ StepStatus StepSolver::CeresFailure(std::string* message) {
   return StepStatus::kLinearSolverFailure;
 }
 
-StepStatus StepSolver::ComputeOnce(double lambda, std::string* message) {
-  if (explicit_scales_) scale_values_ = scale_origin_;
+StepStatus ShadowLinearModelSolver::ComputeOnce(double lambda, std::string* message) {
+  if (step_.explicit_scales_) step_.scale_values_ = step_.scale_origin_;
   SetDamping(lambda);
   ceres::Solve(options_, shadow_.get(), &ceres_summary_);
   bool stepped = false;
@@ -479,6 +616,13 @@ StepStatus StepSolver::ComputeOnce(double lambda, std::string* message) {
                    : "the linear solver could not compute a step";
   }
   return StepStatus::kLinearSolverFailure;
+}
+
+std::unique_ptr<LinearModelSolver> CreateShadowLinearModelSolver(
+    StepSolver* step, const ceres::Problem& problem,
+    const ceres::Solver::Options& solver_options) {
+  return std::make_unique<ShadowLinearModelSolver>(step, problem,
+                                                  solver_options);
 }
 
 }  // namespace internal
