@@ -339,8 +339,6 @@ void NormalEquationsSolver::BackSubstitute(int e, double* tangent_delta,
     const int i = e_rows_[k];
     const ResidualBlock& b = data_.residual_blocks()[i];
     const int p = kP > 0 ? kP : b.num_residuals;
-    const BlockModel& m = (*models_)[i];
-    const double* r = data_.residuals(i);
     std::fill(z, z + p, 0.0);
     int slot_e = -1;
     for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
@@ -365,12 +363,7 @@ void NormalEquationsSolver::BackSubstitute(int e, double* tangent_delta,
         z[row] += sum;
       }
     }
-    const double r2 = data_.squared_norm(i);
-    double rz = 0.0;
-    for (int row = 0; row < p; ++row) rz += r[row] * z[row];
-    const double c = r2 > 0.0 ? (2.0 * m.beta - m.beta * m.beta) / r2 * rz : 0.0;
-    const double alpha2 = m.alpha * m.alpha;
-    for (int row = 0; row < p; ++row) z[row] = alpha2 * (z[row] - c * r[row]);
+    WeighRow(i, z, p, z);  // in place: WeighRow reads all of u first
     const double* J = b.jacobian_pointers[slot_e];
     if (pe.manifold == nullptr) {
       for (int col = 0; col < n; ++col) {
