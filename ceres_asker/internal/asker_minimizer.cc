@@ -296,6 +296,14 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     // so those iterates are unchanged. A floor the linear solver cannot
     // factor at is raised again below.
     double lambda_floor = options_.min_lambda;
+    // ... but never more than 8 decades below min_lambda. Along a direction
+    // of (near) zero curvature, a gauge freedom above all, the share stays
+    // above 1 whatever λ is, and an unbounded floor fell by a decade per
+    // kept step until λ underflowed: a long run (10^6 iterations) then spent
+    // its time in denormal arithmetic and never reached its next callback
+    // (a Ctrl-C went unanswered). The graphs the rule is for need 2–3
+    // decades (parking-garage: share 32 at min_lambda).
+    const double lowest_lambda_floor = options_.min_lambda * 1e-8;
     double f, h;
     Objective(data_.squared_norms(), scales_, &f, &h);
     // Graduating: some s_i is not yet 0. Once every s_i is 0 the scales
@@ -413,7 +421,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         new_f = trial_f;
         new_h = trial_h;
         last_f_change = std::abs(f - new_f);
-        if (damping_dominated) lambda_floor /= options_.lambda_decrease;
+        if (damping_dominated) {
+          lambda_floor = std::max(lambda_floor / options_.lambda_decrease, lowest_lambda_floor);
+        }
         lambda = std::max(lambda / options_.lambda_decrease, lambda_floor);
         lambda_h *= options_.lambda_h_decrease;
         const double previous_cost = current_cost_;
