@@ -164,8 +164,9 @@ struct Options {
   /// rejection, multiplied by lambda_increase after a failed linear solve.
   /// The floor is not scale invariant, so it adapts: after a kept step at
   /// the floor in which λ‖δ‖² exceeded the problem's own curvature
-  /// δᵀJᵀWJδ along the step, the floor is divided by lambda_decrease (and
-  /// raised again, never above min_lambda, if a solve then fails). Measured:
+  /// δᵀJᵀWJδ along the step, the floor is divided by lambda_decrease, never
+  /// below min_lambda · 1e-8 (and raised again, never above min_lambda, if a
+  /// solve then fails). Measured:
   /// it never acts on the three BAL files (largest share 0.043), acts on
   /// parking-garage (share up to 32; ATE 6.26 → 0.53 m) and on the generated
   /// city scenes from about iteration 30 (final Ψ equal to 7 digits).
