@@ -296,13 +296,12 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     // so those iterates are unchanged. A floor the linear solver cannot
     // factor at is raised again below.
     double lambda_floor = options_.min_lambda;
-    // ... but never more than 8 decades below min_lambda. Along a direction
-    // of (near) zero curvature, a gauge freedom above all, the share stays
-    // above 1 whatever λ is, and an unbounded floor fell by a decade per
-    // kept step until λ underflowed: a long run (10^6 iterations) then spent
-    // its time in denormal arithmetic and never reached its next callback
-    // (a Ctrl-C went unanswered). The graphs the rule is for need 2–3
-    // decades (parking-garage: share 32 at min_lambda).
+    // ... but never more than 8 decades below min_lambda: along a direction
+    // of (near) zero curvature, a gauge freedom above all, the share can
+    // stay above 1 whatever λ is, and an unbounded floor would fall a decade
+    // per kept step until λ underflowed. A guard: not seen to act on any
+    // problem measured. The graphs the rule is for need 2–3 decades
+    // (parking-garage: share 32 at min_lambda).
     const double lowest_lambda_floor = options_.min_lambda * 1e-8;
     double f, h;
     Objective(data_.squared_norms(), scales_, &f, &h);

@@ -1,7 +1,9 @@
 """Fixtures of the problem-family tests: a fresh temporary folder, removed
-afterwards, and the shared data sets (tests on them skip when absent)."""
+afterwards, the shared data sets (tests on them skip when absent), and
+Python's own Ctrl-C handler."""
 import os
 import pathlib
+import signal
 import tempfile
 
 import pytest
@@ -9,6 +11,18 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parents[2]
 SHARED_DATA = pathlib.Path(os.environ.get("CERES_ASKER_SHARED_DATA",
                                           REPO.parent / "shared" / "data"))
+
+
+@pytest.fixture(autouse=True, scope="session")
+def python_sigint_handler():
+    """The Ctrl-C tests send SIGINT to this process. A job a shell starts in
+    the background begins with SIGINT ignored, and Python then installs no
+    handler, so the signal would be dropped and a solve of 10^6 iterations
+    would run on (measured: a CI run launched with `nohup … &` sat in that
+    test for 13 minutes). Give every test the handler a terminal gives."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 @pytest.fixture
