@@ -641,15 +641,25 @@ INSTANTIATE_TEST_SUITE_P(Preconditioners, IterativeSteps,
 // termination (eta = 0.1, where a different bit would change the iteration
 // count) both give the same step, bit for bit, with 1 and 2 threads and a
 // constant camera (rows without a reduced block).
+// One solve of both paths: whether each took the path asked for, their CG
+// counts and whether the steps are the same bits.
+struct ProductRowsCase {
+  std::string what;
+  bool solved = false, fast_path = false, general_path = true;
+  int fast_iterations = -1, general_iterations = -2;
+  bool same_bits = false;
+  double difference = -1.0;
+};
+
 template <int N>
-void ExpectProductRowsGiveTheGeneralBits() {
+std::vector<ProductRowsCase> CompareProductRowsWithTheGeneralPath() {
+  std::vector<ProductRowsCase> cases;
   BaLike<N> ba(false);
   ba.problem.SetParameterBlockConstant(ba.camera(0));
   for (int threads : {1, 2}) {
-    SCOPED_TRACE("N " + std::to_string(N) + ", threads " + std::to_string(threads));
     ProblemData data(ba.problem, threads);
     std::string error;
-    ASSERT_TRUE(data.Linearize(&error)) << error;
+    if (!data.Linearize(&error)) return cases;
     std::mt19937 rng(5);
     const std::vector<BlockModel> models =
         RandomModels(static_cast<int>(data.residual_blocks().size()), &rng);
@@ -659,24 +669,39 @@ void ExpectProductRowsGiveTheGeneralBits() {
     general.product_rows = false;
     NormalEquationsSolver a(data, true, nullptr, &fast);
     NormalEquationsSolver b(data, true, nullptr, &general);
-    ASSERT_TRUE(a.ok() && b.ok());
-    EXPECT_TRUE(a.uses_product_rows());
-    EXPECT_FALSE(b.uses_product_rows());
     for (double lambda : {1e-6, 1e-3, 1.0}) {
+      ProductRowsCase c;
+      c.what = "N " + std::to_string(N) + ", threads " + std::to_string(threads) +
+               ", lambda " + std::to_string(lambda);
+      c.fast_path = a.ok() && a.uses_product_rows();
+      c.general_path = b.ok() && !b.uses_product_rows();
       const NativeStep x = SolveNative(&a, data, models, lambda, 0.0);
       const NativeStep y = SolveNative(&b, data, models, lambda, 0.0);
-      ASSERT_TRUE(x.ok && y.ok) << x.message << y.message;
-      EXPECT_EQ(a.last_linear_solver_iterations(), b.last_linear_solver_iterations());
-      EXPECT_EQ(0, std::memcmp(x.delta.data(), y.delta.data(),
-                               sizeof(double) * x.delta.size()))
-          << "lambda " << lambda << ": |fast − general| = " << (x.delta - y.delta).norm();
+      c.solved = x.ok && y.ok;
+      c.fast_iterations = a.last_linear_solver_iterations();
+      c.general_iterations = b.last_linear_solver_iterations();
+      c.same_bits = c.solved && std::memcmp(x.delta.data(), y.delta.data(),
+                                            sizeof(double) * x.delta.size()) == 0;
+      c.difference = (x.delta - y.delta).norm();
+      cases.push_back(c);
     }
   }
+  return cases;
 }
 
 TEST(NormalEquationsSolver, ProductRowsGiveTheGeneralPathsBits) {
-  ExpectProductRowsGiveTheGeneralBits<6>();
-  ExpectProductRowsGiveTheGeneralBits<9>();
+  std::vector<ProductRowsCase> cases = CompareProductRowsWithTheGeneralPath<6>();
+  const std::vector<ProductRowsCase> nine = CompareProductRowsWithTheGeneralPath<9>();
+  cases.insert(cases.end(), nine.begin(), nine.end());
+  ASSERT_EQ(cases.size(), 12u);  // 2 camera sizes × 2 thread counts × 3 λ
+  for (const ProductRowsCase& c : cases) {
+    SCOPED_TRACE(c.what);
+    EXPECT_TRUE(c.fast_path);
+    EXPECT_TRUE(c.general_path);
+    ASSERT_TRUE(c.solved);
+    EXPECT_EQ(c.fast_iterations, c.general_iterations);
+    EXPECT_TRUE(c.same_bits) << "|fast − general| = " << c.difference;
+  }
 }
 
 // The preconditioner matters: with SCHUR_JACOBI on bundle adjustment the
