@@ -1,3 +1,8 @@
+# Needs no Google Benchmark: it alternates the two solvers itself.
+add_executable(curve_fit_benchmark curve_fit_benchmark.cc)
+target_link_libraries(curve_fit_benchmark PRIVATE ceres_asker::ceres_asker)
+target_include_directories(curve_fit_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
+
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "ceres_asker: Google Benchmark not found, benchmarks are not built "

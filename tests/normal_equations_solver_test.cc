@@ -704,6 +704,129 @@ TEST(NormalEquationsSolver, ProductRowsGiveTheGeneralPathsBits) {
   }
 }
 
+// Curve fitting's shape: scalar rows (one residual on one reduced,
+// manifold-free block; the ScalarRow fast path) beside rows the general
+// path keeps (two free blocks, a manifold block, two residuals), and scalar
+// rows whose other block is constant (still scalar rows).
+struct Quadratic {  // 1 residual: (X)
+  explicit Quadratic(double t, double o) : t(t), o(o) {}
+  template <typename T>
+  bool operator()(const T* x, T* res) const {
+    res[0] = x[0] + x[1] * t + x[2] * t * t - T(o);
+    return true;
+  }
+  double t, o;
+};
+struct QuadraticWith {  // 1 residual: (X, Y), Y constant or not
+  explicit QuadraticWith(double t) : t(t) {}
+  template <typename T>
+  bool operator()(const T* x, const T* y, T* res) const {
+    res[0] = x[0] * y[0] + x[2] * t * y[1] - T(0.3);
+    return true;
+  }
+  double t;
+};
+struct QuatOnly {  // 1 residual: (Q), Q on a manifold
+  template <typename T>
+  bool operator()(const T* q, T* res) const {
+    res[0] = q[0] * q[1] + q[2] - T(0.1) * q[3];
+    return true;
+  }
+};
+struct YPrior {  // 2 residuals: (Y)
+  template <typename T>
+  bool operator()(const T* y, T* res) const {
+    res[0] = y[0] - T(0.5);
+    res[1] = y[0] * y[1] + T(0.2);
+    return true;
+  }
+};
+
+struct CurveFit {
+  static constexpr int kScalar = 20, kWithConstant = 5;
+  double x[3] = {0.4, -1.1, 0.7}, y[2] = {1.3, -0.4}, c[2] = {0.9, 0.2};
+  double q[4] = {0.5, 0.5, -0.5, 0.5};
+  ceres::CauchyLoss loss{1.0};
+  ceres::QuaternionManifold quaternion;
+  ceres::Problem problem{[] {
+    ceres::Problem::Options o;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return o;
+  }()};
+  CurveFit() {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (int i = 0; i < kScalar; ++i) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Quadratic, 1, 3>(
+                                   new Quadratic(unit(rng), unit(rng))),
+                               i % 3 == 0 ? &loss : nullptr, x);
+      if (i % 4 == 0) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<QuadraticWith, 1, 3, 2>(
+                                     new QuadraticWith(unit(rng))),
+                                 nullptr, x, y);
+      }
+    }
+    for (int i = 0; i < kWithConstant; ++i) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<QuadraticWith, 1, 3, 2>(
+                                   new QuadraticWith(unit(rng))),
+                               &loss, x, c);
+    }
+    for (int i = 0; i < 3; ++i) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<QuatOnly, 1, 4>(new QuatOnly),
+                               nullptr, q);
+    }
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<YPrior, 2, 2>(new YPrior),
+                             nullptr, y);
+    problem.SetManifold(q, &quaternion);
+    problem.SetParameterBlockConstant(c);
+  }
+};
+
+TEST(NormalEquationsSolver, MatchesDenseSolveOnScalarRows) {
+  CurveFit fit;
+  double worst = 1.0;
+  CompareWithDense(&fit.problem, {{"no elimination", false, nullptr, 0}}, "curve fit", &worst);
+  EXPECT_LT(worst, 1e-9);
+}
+
+// The scalar rows' fast path against the general path on the same
+// problem: the same step, bit for bit (both accumulate in the same order),
+// with 1 and 2 threads, at three dampings, with and without the relative
+// floor.
+TEST(NormalEquationsSolver, ScalarRowsGiveTheGeneralPathsBits) {
+  CurveFit fit;
+  int compared = 0;
+  for (int threads : {1, 2}) {
+    ProblemData data(fit.problem, threads);
+    std::string error;
+    ASSERT_TRUE(data.Linearize(&error)) << error;
+    std::mt19937 rng(5);
+    const std::vector<BlockModel> models =
+        RandomModels(static_cast<int>(data.residual_blocks().size()), &rng);
+    NormalEquationsSolver fast(data, false, nullptr);
+    NormalEquationsSolver general(data, false, nullptr);
+    ASSERT_TRUE(fast.ok() && general.ok());
+    general.set_scalar_rows(false);
+    EXPECT_EQ(fast.num_scalar_rows(), CurveFit::kScalar + CurveFit::kWithConstant);
+    for (double lambda : {1e-6, 1e-3, 1.0}) {
+      for (double floor : {0.0, 1e-2}) {
+        SCOPED_TRACE("threads " + std::to_string(threads) + ", lambda " +
+                     std::to_string(lambda) + ", floor " + std::to_string(floor));
+        const NativeStep a = SolveNative(&fast, data, models, lambda, floor);
+        const NativeStep b = SolveNative(&general, data, models, lambda, floor);
+        ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+        EXPECT_EQ(0, std::memcmp(a.delta.data(), b.delta.data(),
+                                 sizeof(double) * a.delta.size()))
+            << "|fast − general| = " << (a.delta - b.delta).norm();
+        EXPECT_EQ(a.gradient_max_norm, b.gradient_max_norm);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 12);
+}
+
 // The preconditioner matters: with SCHUR_JACOBI on bundle adjustment the
 // same accuracy takes fewer iterations than without one.
 TEST(NormalEquationsSolver, SchurJacobiNeedsFewerIterationsThanIdentity) {

@@ -393,6 +393,40 @@ void NormalEquationsSolver::BackSubstitute(int e, double* tangent_delta,
   }
 }
 
+void NormalEquationsSolver::AccumulateScalarRow(int block, const ScalarRow& row,
+                                                const BlockModel& m,
+                                                ThreadScratch* s) const {
+  // ModelJacobian<0> and AccumulateReduced<0, 0> for p = 1 and one slot,
+  // operation for operation (the accumulations start from 0.0 as theirs
+  // do, so that even the sign of a zero is theirs).
+  const ResidualBlock& b = data_.residual_blocks()[block];
+  const double* r = data_.residuals(block);
+  const double r2 = data_.squared_norm(block);
+  const double beta_over_r2 = r2 > 0.0 ? m.beta / r2 : 0.0;
+  const int w = f_size_[row.fx];
+  double* __restrict a = s->a.data();
+  ModelJacobianBlock(m, beta_over_r2, r, 1, b.jacobian_pointers[row.slot], w, a, w);
+  const double e = m.epsilon * r[0];
+  double* g = s->gradient.data() + f_offset_[row.fx];
+  double* norms = s->column_norms.data() + f_offset_[row.fx];
+  for (int c = 0; c < w; ++c) {
+    double dot = 0.0, sq = 0.0;
+    dot += a[c] * e;
+    sq += a[c] * a[c];
+    g[c] += dot;
+    norms[c] += sq;
+  }
+  const int offset = PairOffset(row.fx, row.fx);
+  for (int c = 0; c < w; ++c) {
+    double* column = s->values + colptr_[f_offset_[row.fx] + c] + offset;
+    for (int rr = 0; rr < w; ++rr) {
+      double v = 0.0;
+      v += a[rr] * a[c];
+      column[rr] += v;
+    }
+  }
+}
+
 int NormalEquationsSolver::PairOffset(int a, int b) const {
   if (!pair_table_.empty()) {
     return pair_table_[static_cast<size_t>(b) * (b + 1) / 2 + a];
@@ -450,10 +484,16 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     if (s->failed_block >= 0) return;
     if (!Eliminate(e, lambda, relative_damping_floor, s)) s->failed_block = e_param_[e];
   });
+  const bool scalar_rows = scalar_rows_enabled_ && !scalar_rows_.empty();
   ParallelFor(pool, num_free, [&](int c, int k) {
     ThreadScratch* s = scratch_[c].get();
-    ModelJacobian<0>(free_rows_[k], (*models)[free_rows_[k]], s);
-    AccumulateReduced<0, 0>(free_rows_[k], s);
+    const int i = free_rows_[k];
+    if (scalar_rows && scalar_rows_[k].slot >= 0) {
+      AccumulateScalarRow(i, scalar_rows_[k], (*models)[i], s);
+      return;
+    }
+    ModelJacobian<0>(i, (*models)[i], s);
+    AccumulateReduced<0, 0>(i, s);
   });
   double gradient_max = 0.0;
   int failed_block = -1;

@@ -113,6 +113,11 @@ class NormalEquationsSolver {
   int last_linear_solver_iterations() const { return last_iterations_; }
   // Whether the iterative products take the fast path (ProductRow).
   bool uses_product_rows() const { return !product_rows_.empty(); }
+  // The scalar rows' fast path (ScalarRow below): on by default; the tests
+  // turn it off to compare it with the general path. How many free rows
+  // take it.
+  void set_scalar_rows(bool on) { scalar_rows_enabled_ = on; }
+  int num_scalar_rows() const { return num_scalar_rows_; }
 
  private:
   struct ThreadScratch;
@@ -188,6 +193,18 @@ class NormalEquationsSolver {
   bool UseProductRows() const;
   template <int kF>
   void ApplyEliminatedRows(int e, const double* x, ThreadScratch* s) const;
+  // A free row with one residual on one reduced, manifold-free parameter
+  // block (curve fitting, ceres_asker.least_squares' m components on x):
+  // its model Jacobian and its share of the reduced system in one pass,
+  // without the general path's walk over the block's parameter slots, with
+  // the same arithmetic in the same order (the same bits). slot < 0: the
+  // row takes the general path.
+  struct ScalarRow {
+    int slot = -1;  // of the parameter block in the residual block
+    int fx = -1;    // its index among the reduced blocks
+  };
+  void AccumulateScalarRow(int block, const ScalarRow& row, const BlockModel& model,
+                           ThreadScratch* scratch) const;
 
   const ProblemData& data_;
   std::string error_;
@@ -209,6 +226,10 @@ class NormalEquationsSolver {
   std::vector<double> e_matrices_, e_vectors_;
   // Residual blocks that touch no eliminated block.
   std::vector<int> free_rows_;
+  // Per free row (empty when none is scalar).
+  std::vector<ScalarRow> scalar_rows_;
+  int num_scalar_rows_ = 0;
+  bool scalar_rows_enabled_ = true;
   // Per residual block: for each of its parameter slots the chunk slot
   // (reduced blocks of rows of an eliminated block).
   std::vector<int> slot_start_, chunk_slot_;

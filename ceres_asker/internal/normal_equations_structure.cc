@@ -150,6 +150,26 @@ void NormalEquationsSolver::BuildStructure(
       free_rows_.push_back(i);
     }
   }
+  // The scalar rows (ScalarRow): one residual, one non-constant parameter
+  // block, no manifold. (Every free row's blocks are reduced or constant.)
+  {
+    std::vector<ScalarRow> rows(free_rows_.size());
+    for (size_t k = 0; k < free_rows_.size(); ++k) {
+      const ResidualBlock& b = blocks[free_rows_[k]];
+      if (b.num_residuals != 1) continue;
+      int slot = -1, free = 0;
+      for (int x = 0; x < static_cast<int>(b.parameter_blocks.size()); ++x) {
+        if (role_[b.parameter_blocks[x]] == kConstant) continue;
+        ++free;
+        slot = x;
+      }
+      if (free != 1 || params[b.parameter_blocks[slot]].manifold != nullptr) continue;
+      rows[k].slot = slot;
+      rows[k].fx = index_[b.parameter_blocks[slot]];
+      ++num_scalar_rows_;
+    }
+    if (num_scalar_rows_ > 0) scalar_rows_ = std::move(rows);
+  }
   e_rows_start_.assign(num_e + 1, 0);
   for (int e = 0; e < num_e; ++e) e_rows_start_[e + 1] = e_rows_start_[e] + e_count[e + 1];
   e_rows_.resize(e_rows_start_[num_e]);
