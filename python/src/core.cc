@@ -320,6 +320,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   };
   if (!sparse) {
     evaluation_holder = std::make_unique<SharedEvaluation>(fun, jac, n, m);
+    evaluation_holder->set_serial(num_threads == 1);
     seed(xp, m * n);
     for (int i = 0; i < m; ++i) {
       ids[i] = problem.AddResidualBlock(
@@ -361,6 +362,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
     zp = z.data();
     evaluation_holder = std::make_unique<SharedEvaluation>(fun, jac, n, m,
                                                            permutation, nnz);
+    evaluation_holder->set_serial(num_threads == 1);
     seed(zp, nnz);
     for (int b = 0; b < num_blocks; ++b) {
       problem.AddParameterBlock(zp + starts.data()[b],

@@ -31,15 +31,28 @@ void SharedEvaluation::Fail(const std::string& message) {
 }
 
 SharedEvaluation::Entry* SharedEvaluation::Find(const double* x) {
-  for (Entry& e : cache_) {
-    if (e.valid && std::memcmp(e.x.data(), x, sizeof(double) * n_) == 0) {
-      return &e;
+  // Bitwise equality (as memcmp), inline: n is small and this runs m times
+  // per point. The last entry found first.
+  auto same = [this, x](const Entry& e) {
+    if (!e.valid) return false;
+    const double* y = e.x.data();
+    for (int k = 0; k < n_; ++k) {
+      if (std::memcmp(&y[k], &x[k], sizeof(double)) != 0) return false;
+    }
+    return true;
+  };
+  if (same(cache_[last_slot_])) return &cache_[last_slot_];
+  for (int slot = 0; slot < kCacheSize; ++slot) {
+    if (same(cache_[slot])) {
+      last_slot_ = slot;
+      return &cache_[slot];
     }
   }
   return nullptr;
 }
 
 SharedEvaluation::Entry* SharedEvaluation::NewEntry(const double* x) {
+  last_slot_ = next_slot_;
   Entry* e = &cache_[next_slot_];
   next_slot_ = (next_slot_ + 1) % kCacheSize;
   e->valid = false;
@@ -165,7 +178,7 @@ bool SharedEvaluation::CallJacobian(Entry* entry) {
 bool SharedEvaluation::Component(const double* x, int i, double* residual,
                                  double* jacobian_row) {
   if (failed_.load()) return false;
-  std::lock_guard<std::mutex> lock(mutex_);
+  const std::unique_lock<std::mutex> lock = Lock();
   if (failed_.load()) return false;
   Entry* e = Find(x);
   if (e == nullptr) {

@@ -64,6 +64,12 @@ class SharedEvaluation {
   /// Fails the solve with a RuntimeError (with the GIL taken).
   void Fail(const std::string& message);
 
+  /// With one thread every block is evaluated on the solving thread, one
+  /// after another, so the lookups need no lock; m lookups per point made
+  /// the lock a quarter of a 2000-residual solve (docs/PYTHON.md). Set
+  /// before the solve.
+  void set_serial(bool serial) { serial_ = serial; }
+
   bool failed() const { return failed_.load(); }
   /// Keeps the first error only. Call with the GIL held.
   void SetError(py::error_already_set&& error);
@@ -90,6 +96,10 @@ class SharedEvaluation {
   static constexpr int kCacheSize = 4;
 
   Entry* Find(const double* x);
+  // The lock of a lookup: held unless serial_.
+  std::unique_lock<std::mutex> Lock() {
+    return serial_ ? std::unique_lock<std::mutex>() : std::unique_lock<std::mutex>(mutex_);
+  }
   Entry* NewEntry(const double* x);
   // Fill entry->f / entry->jacobian by calling Python (takes the GIL).
   bool CallFunction(Entry* entry);
@@ -105,6 +115,9 @@ class SharedEvaluation {
   std::mutex mutex_;
   std::array<Entry, kCacheSize> cache_;
   int next_slot_ = 0;
+  // The entry the last lookup found: the m lookups at one point hit it.
+  int last_slot_ = 0;
+  bool serial_ = false;
   std::atomic<bool> failed_{false};
   std::unique_ptr<py::error_already_set> error_;
   int num_function_calls_ = 0;
@@ -119,7 +132,7 @@ template <typename Read>
 bool SharedEvaluation::SparseComponent(const double* z, int i, double* residual,
                                        bool with_jacobian, const Read& read) {
   if (failed_.load()) return false;
-  std::lock_guard<std::mutex> lock(mutex_);
+  const std::unique_lock<std::mutex> lock = Lock();
   if (failed_.load()) return false;
   Entry* e = Find(z);
   if (e == nullptr) {
