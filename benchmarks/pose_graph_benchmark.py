@@ -382,7 +382,15 @@ def main():
                         help="sparse_normal_cholesky with dynamic_sparsity; ceres_asker's steps "
                         "then go through Ceres (docs/POSE_GRAPH.md, linear solver study)")
     parser.add_argument("--threshold_rule", default="chi2_99",
-                        help="chi2_99 or convex_chi2_99 (pose_graph_solver --threshold_rule)")
+                        help="chi2_99, convex_chi2_99 or tls_chi2_99 "
+                        "(pose_graph_solver --threshold_rule)")
+    parser.add_argument("--initial_scale", type=float, default=0.0,
+                        help="ASKER's s0 (pose_graph_solver --initial_scale); 0 = the "
+                        "library's default")
+    parser.add_argument("--hold_start_width", action="store_true",
+                        help="ASKER's s0 lowered so that the graduation starts at the chi2_99 "
+                        "rule's width whatever --threshold_rule says "
+                        "(pose_graph_solver --hold_start_width)")
     parser.add_argument("--study", default="", help="linear_solvers: see the docstring")
     parser.add_argument("--study_methods", default="ceres_cauchy,asker")
     parser.add_argument("--study_solvers",
@@ -447,6 +455,11 @@ def main():
         common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}"]
     if args.threshold_rule != "chi2_99":
         common.append(f"--threshold_rule={args.threshold_rule}")
+    # Only when set, so the cache keys of earlier runs stay valid.
+    if args.initial_scale != 0.0:
+        common.append(f"--initial_scale={args.initial_scale}")
+    if args.hold_start_width:
+        common.append("--hold_start_width")
     if args.dynamic_sparsity:
         common += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
     img_dir = os.path.join(os.path.dirname(os.path.abspath(args.output)), "img")
@@ -546,7 +559,9 @@ def main():
                + (f" ({args.preconditioner}, eta {args.eta})" if args.linear_solver == "cgnr"
                   else "")
                + (" with dynamic_sparsity" if args.dynamic_sparsity else "")
-               + f"; kernel threshold: {args.threshold_rule}")
+               + f"; kernel threshold: {args.threshold_rule}"
+               + (f"; s0 {args.initial_scale}" if args.initial_scale != 0.0 else "")
+               + ("; start width held at the chi2_99 rule's" if args.hold_start_width else ""))
     out.append(f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
                f"; commit: {git_commit(root)}")
     out.append(f"- GTSAM peer: {'gtsam ' + gtsam_version() if have_gtsam else 'absent'}"

@@ -223,6 +223,88 @@ TEST(PoseGraphProblem, TheConvexRuleTriplesTheSquaredThresholdForEveryKernelWith
   EXPECT_EQ(checked, graph.NumLoopClosures());
 }
 
+TEST(PoseGraphProblem, TheTlsRuleDoublesTheSquaredThreshold) {
+  // τ²/4 (the smooth truncated kernel's cap) = χ²/2 (truncated least
+  // squares' cap at the χ² threshold): τ² = 2·χ².
+  for (int dimension : {2, 3}) {
+    const double chi2 = dimension == 2 ? kChiSquare99Dof3 : kChiSquare99Dof6;
+    const double tau = InlierThreshold(dimension, ThresholdRule::kTlsChiSquare99);
+    EXPECT_DOUBLE_EQ(tau, std::sqrt(2.0 * chi2));
+    EXPECT_NEAR(tau * tau / 4.0, chi2 / 2.0, 1e-12);
+  }
+  ThresholdRule rule = ThresholdRule::kChiSquare99;
+  ASSERT_TRUE(StringToThresholdRule("tls_chi2_99", &rule));
+  EXPECT_EQ(rule, ThresholdRule::kTlsChiSquare99);
+  ASSERT_TRUE(StringToThresholdRule("convex_chi2_99", &rule));
+  EXPECT_EQ(rule, ThresholdRule::kConvexChiSquare99);
+  EXPECT_FALSE(StringToThresholdRule("tls", &rule));
+  EXPECT_FALSE(StringToThresholdRule("tls_chi2_99 ", &rule));
+
+  SyntheticGraphOptions options;
+  options.dimension = 3;
+  options.num_poses = 200;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  std::string error;
+  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
+                                     RobustEdges::kLoopClosures,
+                                     ThresholdRule::kTlsChiSquare99, &error);
+  ASSERT_NE(pg, nullptr) << error;
+  EXPECT_DOUBLE_EQ(pg->tau(), std::sqrt(2.0 * kChiSquare99Dof6));
+  int checked = 0;
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    const auto* truncated = dynamic_cast<const SmoothTruncatedLoss*>(
+        pg->problem()->GetLossFunctionForResidualBlock(pg->residual_blocks()[e]));
+    if (truncated == nullptr) continue;
+    EXPECT_DOUBLE_EQ(truncated->tau(), pg->tau());
+    ++checked;
+  }
+  EXPECT_EQ(checked, graph.NumLoopClosures());
+}
+
+TEST(PoseGraphProblem, HeldStartWidthScaleKeepsTheChiSquareRulesStartWidth) {
+  // By hand: s₀ = sqrt(26/√2 − 1) and sqrt(26/√3 − 1).
+  EXPECT_NEAR(HeldStartWidthScale(ThresholdRule::kTlsChiSquare99, 5.0), 4.16951, 1e-5);
+  EXPECT_NEAR(HeldStartWidthScale(ThresholdRule::kConvexChiSquare99, 5.0), 3.74314, 1e-5);
+  EXPECT_DOUBLE_EQ(HeldStartWidthScale(ThresholdRule::kChiSquare99, 5.0), 5.0);
+  // The width itself, (1 + s₀²)·τ, in both dimensions and for another s₀.
+  for (ThresholdRule rule : {ThresholdRule::kChiSquare99, ThresholdRule::kTlsChiSquare99,
+                             ThresholdRule::kConvexChiSquare99}) {
+    for (int dimension : {2, 3}) {
+      for (double s0 : {1.0, 5.0, 10.0}) {
+        const double s = HeldStartWidthScale(rule, s0);
+        EXPECT_NEAR((1.0 + s * s) * InlierThreshold(dimension, rule),
+                    (1.0 + s0 * s0) * InlierThreshold(dimension), 1e-12 * (1.0 + s0 * s0));
+      }
+    }
+  }
+  // A χ² start narrower than the rule's own τ cannot be held: s₀ = 0.
+  EXPECT_EQ(HeldStartWidthScale(ThresholdRule::kConvexChiSquare99, 0.5), 0.0);
+}
+
+TEST(RunMethod, HoldStartWidthSetsAskersInitialScale) {
+  SyntheticGraphOptions options;
+  options.num_poses = 80;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  RunOptions run;
+  run.method = PoseGraphMethod::kAsker;
+  run.max_num_iterations = 1;
+  run.threshold_rule = ThresholdRule::kTlsChiSquare99;
+  std::string error;
+  RunResult result;
+  ASSERT_TRUE(RunMethod(graph, graph.vertices, run, &result, &error)) << error;
+  EXPECT_DOUBLE_EQ(result.initial_scale, Options().initial_scale);
+  run.asker_hold_start_width = true;
+  ASSERT_TRUE(RunMethod(graph, graph.vertices, run, &result, &error)) << error;
+  EXPECT_DOUBLE_EQ(result.initial_scale,
+                   HeldStartWidthScale(ThresholdRule::kTlsChiSquare99, Options().initial_scale));
+  run.asker_initial_scale = 3.0;
+  ASSERT_TRUE(RunMethod(graph, graph.vertices, run, &result, &error)) << error;
+  EXPECT_DOUBLE_EQ(result.initial_scale, HeldStartWidthScale(ThresholdRule::kTlsChiSquare99, 3.0));
+  // The data-driven s₀ (negative) and a held width contradict each other.
+  run.asker_initial_scale = -1.0;
+  EXPECT_FALSE(RunMethod(graph, graph.vertices, run, &result, &error));
+}
+
 TEST(PoseGraphProblem, OdometryBlocksAreTheChainBetweenConsecutiveIds) {
   SyntheticGraphOptions options;
   options.num_poses = 200;

@@ -62,8 +62,10 @@ DEFINE_string(step_linear_solver, "native",
               "ceres_asker's step solver: native (its own normal equations where they apply) "
               "or ceres (a shadow ceres::Problem, every Ceres linear solver).");
 DEFINE_string(threshold_rule, "chi2_99",
-              "The kernel threshold: chi2_99 (tau^2 = chi2_dof(0.99)) or convex_chi2_99 "
-              "(tau^2 = 3 chi2_dof(0.99), the 99 % quantile inside the kernel's convex region).");
+              "The kernel threshold: chi2_99 (tau^2 = chi2_dof(0.99)), convex_chi2_99 "
+              "(tau^2 = 3 chi2_dof(0.99), the 99 % quantile inside the kernel's convex region) "
+              "or tls_chi2_99 (tau^2 = 2 chi2_dof(0.99): the kernel's cap tau^2/4 equals "
+              "truncated least squares' chi2/2).");
 DEFINE_int32(max_num_iterations, 100, "Iterations of the method.");
 DEFINE_double(max_solver_time_in_seconds, 1e9, "Wall-time limit of the method.");
 DEFINE_string(output, "", "Write the estimate as CSV (id,x,y,theta or id,x,y,z,qx,qy,qz,qw).");
@@ -79,6 +81,10 @@ DEFINE_int32(reference_iterations, 500,
 DEFINE_double(initial_scale, 0.0,
               "ASKER's s0: 0 = the library's default (5); a negative value = from the start's "
               "largest loop-closure residual, (1 + s0^2) tau >= max |r| (docs/POSE_GRAPH.md).");
+DEFINE_bool(hold_start_width, false,
+            "ASKER: lower s0 so that the graduation starts at the chi2_99 rule's width "
+            "(1 + s0^2) tau whatever --threshold_rule says; s0 of the chi2_99 rule is "
+            "--initial_scale (> 0) or the library's default.");
 DEFINE_bool(progress, false, "Print the solver's progress.");
 DEFINE_bool(full_report, false, "Print the solver's full report.");
 
@@ -157,7 +163,8 @@ int Main() {
     return Fail("--step_linear_solver=" + FLAGS_step_linear_solver + " is not native or ceres");
   }
   if (!StringToThresholdRule(FLAGS_threshold_rule, &run.threshold_rule)) {
-    return Fail("--threshold_rule=" + FLAGS_threshold_rule + " is not chi2_99 or convex_chi2_99");
+    return Fail("--threshold_rule=" + FLAGS_threshold_rule +
+                " is not chi2_99, convex_chi2_99 or tls_chi2_99");
   }
   if (FLAGS_num_threads < 1) return Fail("--num_threads must be ≥ 1");
   if (FLAGS_max_num_iterations < 1) return Fail("--max_num_iterations must be ≥ 1");
@@ -165,6 +172,10 @@ int Main() {
   run.max_num_iterations = FLAGS_max_num_iterations;
   run.max_solver_time_in_seconds = FLAGS_max_solver_time_in_seconds;
   run.asker_initial_scale = FLAGS_initial_scale;
+  if (FLAGS_hold_start_width && FLAGS_initial_scale < 0.0) {
+    return Fail("--hold_start_width needs --initial_scale >= 0");
+  }
+  run.asker_hold_start_width = FLAGS_hold_start_width;
   run.progress_to_stdout = FLAGS_progress;
   run.full_report = FLAGS_full_report;
 
@@ -283,6 +294,8 @@ int Main() {
        << ", \"initial_cost\": " << result.initial_cost << ", \"final_cost\": " << result.final_cost
        << ", \"truncated_cost\": "
        << EvaluateCost(graph, result.estimate, Kernel::kSmoothTruncated, robust_edges)
+       << ", \"own_cost_at_reference\": "
+       << EvaluateCost(graph, reference, MethodKernel(method), robust_edges, run.threshold_rule)
        << ", \"reference_cost\": " << reference_cost
        << ", \"reference_converged\": " << (reference_converged ? "true" : "false")
        << ", \"iterations\": " << result.num_iterations
@@ -296,6 +309,8 @@ int Main() {
        << ", \"dynamic_sparsity\": " << (FLAGS_dynamic_sparsity ? "true" : "false")
        << ", \"step_linear_solver_used\": " << JsonString(result.step_linear_solver_used)
        << ", \"threshold_rule\": " << JsonString(FLAGS_threshold_rule)
+       << ", \"hold_start_width\": " << (FLAGS_hold_start_width ? "true" : "false")
+       << ", \"initial_scale\": " << result.initial_scale
        << ", \"reference_time\": " << reference_time << "}";
   std::cout << "RESULT " << json.str() << "\n";
   return 0;

@@ -1,5 +1,6 @@
 #include "examples/pose_graph/problem_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -12,9 +13,32 @@
 namespace ceres_asker {
 namespace pose_graph {
 
+namespace {
+
+// τ² of the rule in units of χ²_dof(0.99).
+double SquaredThresholdFactor(ThresholdRule rule) {
+  switch (rule) {
+    case ThresholdRule::kConvexChiSquare99:
+      return 3.0;
+    case ThresholdRule::kTlsChiSquare99:
+      return 2.0;
+    case ThresholdRule::kChiSquare99:
+      break;
+  }
+  return 1.0;
+}
+
+}  // namespace
+
 double InlierThreshold(int dimension, ThresholdRule rule) {
   const double chi2 = dimension == 2 ? kChiSquare99Dof3 : kChiSquare99Dof6;
-  return std::sqrt(rule == ThresholdRule::kConvexChiSquare99 ? 3.0 * chi2 : chi2);
+  return std::sqrt(SquaredThresholdFactor(rule) * chi2);
+}
+
+double HeldStartWidthScale(ThresholdRule rule, double chi2_initial_scale) {
+  const double width = (1.0 + chi2_initial_scale * chi2_initial_scale) /
+                       std::sqrt(SquaredThresholdFactor(rule));
+  return std::sqrt(std::max(0.0, width - 1.0));
 }
 
 bool StringToThresholdRule(const std::string& name, ThresholdRule* rule) {
@@ -22,6 +46,8 @@ bool StringToThresholdRule(const std::string& name, ThresholdRule* rule) {
     *rule = ThresholdRule::kChiSquare99;
   } else if (name == "convex_chi2_99") {
     *rule = ThresholdRule::kConvexChiSquare99;
+  } else if (name == "tls_chi2_99") {
+    *rule = ThresholdRule::kTlsChiSquare99;
   } else {
     return false;
   }

@@ -37,14 +37,31 @@ enum class ThresholdRule {
   // τ² = 3·χ²_dof(0.99): the smooth truncated kernel is convex for
   // ‖r‖² < τ²/3, so this puts the 99 % quantile in its convex region.
   kConvexChiSquare99,
+  // τ² = 2·χ²_dof(0.99): the smooth truncated kernel caps an edge's cost at
+  // τ²/4, truncated least squares (GTSAM's GNC-TLS) at χ²/2 for the same
+  // threshold value; with 2·χ² the two caps agree, so dropping a loop closure
+  // is worth the same to ASKER as to GNC-TLS at probability 0.99. At 1·χ² the
+  // cap is half as high, and on a sparse walk dropping true loop closures
+  // lowers the objective (docs/POSE_GRAPH.md, synthetic_3d).
+  kTlsChiSquare99,
 };
 
 // The inlier threshold on ‖r‖ (not squared) for an edge of a graph of this
 // dimension: sqrt(χ²_dof(0.99)) by default, √3 times that with
-// kConvexChiSquare99.
+// kConvexChiSquare99, √2 times that with kTlsChiSquare99.
 double InlierThreshold(int dimension, ThresholdRule rule = ThresholdRule::kChiSquare99);
-// "chi2_99" and "convex_chi2_99".
+// "chi2_99", "convex_chi2_99" and "tls_chi2_99".
 bool StringToThresholdRule(const std::string& name, ThresholdRule* rule);
+
+// ASKER's graduation starts at the widened threshold (1 + s₀²)·τ, so a rule
+// with a larger τ also gives every outlier more room in the first
+// iterations (the convex rule's losses with outliers, docs/POSE_GRAPH.md).
+// This is the s₀ that keeps the start width of the χ² rule at
+// `chi2_initial_scale`: (1 + s₀²)·τ_rule = (1 + chi2_initial_scale²)·τ_χ².
+// The ratio τ_rule / τ_χ² is the same in 2-D and 3-D, so no dimension is
+// needed. Returns chi2_initial_scale for kChiSquare99, and 0 when the rule's
+// τ alone is already wider than the χ² rule's start.
+double HeldStartWidthScale(ThresholdRule rule, double chi2_initial_scale);
 
 enum class Kernel {
   kNone,            // plain least squares

@@ -78,6 +78,8 @@ const char* PoseGraphMethodToString(PoseGraphMethod method) {
   return "unknown";
 }
 
+Kernel MethodKernel(PoseGraphMethod method) { return KernelOf(method); }
+
 bool StringToPoseGraphMethod(const std::string& name, PoseGraphMethod* method) {
   for (const MethodName& m : kMethodNames) {
     if (name == m.name) {
@@ -134,6 +136,10 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
       default:
         o.method = Method::kAsker;
     }
+    if (options.asker_hold_start_width && options.asker_initial_scale < 0.0) {
+      *error = "asker_hold_start_width needs asker_initial_scale >= 0";
+      return false;
+    }
     if (options.asker_initial_scale > 0.0) {
       o.initial_scale = options.asker_initial_scale;
     } else if (options.asker_initial_scale < 0.0) {
@@ -144,6 +150,10 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
       }
       o.initial_scale = std::max(o.initial_scale, std::sqrt(std::max(0.0, largest / pg->tau() - 1.0)));
     }
+    if (options.asker_hold_start_width) {
+      o.initial_scale = HeldStartWidthScale(options.threshold_rule, o.initial_scale);
+    }
+    r.initial_scale = o.initial_scale;
     o.max_num_iterations = options.max_num_iterations;
     o.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
     o.minimizer_progress_to_stdout = options.progress_to_stdout;
@@ -193,9 +203,9 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
 }
 
 double EvaluateCost(const PoseGraph& graph, const Trajectory& trajectory, Kernel kernel,
-                    RobustEdges robust_edges) {
+                    RobustEdges robust_edges, ThresholdRule rule) {
   std::string error;
-  auto pg = PoseGraphProblem::Create(graph, trajectory, kernel, robust_edges, &error);
+  auto pg = PoseGraphProblem::Create(graph, trajectory, kernel, robust_edges, rule, &error);
   if (pg == nullptr) return -1.0;
   double cost = 0.0;
   if (!pg->problem()->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr,

@@ -34,6 +34,8 @@ enum class PoseGraphMethod {
 const char* PoseGraphMethodToString(PoseGraphMethod method);
 // "asker", "irls", "gnc", "moo", "ceres_cauchy", "ceres_huber", "dcs", "l2".
 bool StringToPoseGraphMethod(const std::string& name, PoseGraphMethod* method);
+// The kernel the method puts on the robust edges (kNone for l2).
+Kernel MethodKernel(PoseGraphMethod method);
 
 struct RunOptions {
   PoseGraphMethod method = PoseGraphMethod::kAsker;
@@ -68,6 +70,13 @@ struct RunOptions {
   // that the widened threshold (1 + s₀²)·τ reaches the largest whitened
   // residual of a robust edge at the start, and never below the default.
   double asker_initial_scale = 0.0;
+  // ASKER: lower s₀ so that the graduation's start width (1 + s₀²)·τ under
+  // threshold_rule equals the χ² rule's at the s₀ asked for above (the
+  // library's default when asker_initial_scale is 0):
+  // HeldStartWidthScale(threshold_rule, s₀) in problem_builder.h. A wider τ
+  // then changes the end of the graduation only, not its start. Not with a
+  // negative asker_initial_scale (that rule sets the start from the data).
+  bool asker_hold_start_width = false;
   bool progress_to_stdout = false;
   // Print the solver's full report to stdout.
   bool full_report = false;
@@ -93,6 +102,8 @@ struct RunResult {
   // ceres_asker's methods: what solved the steps (Summary's
   // step_linear_solver_used), "ceres" for the Ceres baselines.
   std::string step_linear_solver_used;
+  // ceres_asker's methods: the Options::initial_scale (s₀) they ran with.
+  double initial_scale = 0.0;
   // Per edge: kept as an inlier. For ceres_asker's methods a robust edge is
   // kept when its final IRLS weight (Summary::robust_blocks[k].weight) is
   // > 0, i.e. ‖r‖ < τ; for the Ceres baselines, whose Summary has no weights,
@@ -110,9 +121,11 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
 
 // ½ Σ ρ(‖r‖²) of the graph at `trajectory` with `kernel` on the robust edges:
 // the yardstick to compare methods whose own kernels differ (e.g. ASKER's
-// result and Cauchy's under the smooth truncated kernel). −1 on failure.
+// result and Cauchy's under the smooth truncated kernel), with τ from `rule`.
+// −1 on failure.
 double EvaluateCost(const PoseGraph& graph, const Trajectory& trajectory, Kernel kernel,
-                    RobustEdges robust_edges);
+                    RobustEdges robust_edges,
+                    ThresholdRule rule = ThresholdRule::kChiSquare99);
 
 }  // namespace pose_graph
 }  // namespace ceres_asker
