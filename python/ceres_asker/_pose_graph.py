@@ -105,9 +105,11 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         its residual is below eta times the right-hand side's.
     dynamic_sparsity : bool
         Ceres' dynamic_sparsity for 'SPARSE_NORMAL_CHOLESKY'.
-    threshold_rule : {'chi2_99', 'convex_chi2_99'}
-        The kernel threshold: tau^2 = chi2_dof(0.99), or 3 chi2_dof(0.99)
-        (the 99 % quantile in the smooth truncated kernel's convex part).
+    threshold_rule : {'chi2_99', 'convex_chi2_99', 'tls_chi2_99'}
+        The kernel threshold: tau^2 = chi2_dof(0.99), 3 chi2_dof(0.99)
+        (the 99 % quantile in the smooth truncated kernel's convex part), or
+        2 chi2_dof(0.99) (its cap tau^2/4 equals truncated least squares'
+        chi2/2; docs/POSE_GRAPH.md measures all three).
 
     Returns
     -------
@@ -130,7 +132,7 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
     if max_time is not None and not max_time > 0:
         raise ValueError(f"`max_time` must be None or positive; got {max_time!r}.")
     check_choice("step_linear_solver", step_linear_solver, STEP_LINEAR_SOLVERS)
-    check_choice("threshold_rule", threshold_rule, ("chi2_99", "convex_chi2_99"))
+    check_choice("threshold_rule", threshold_rule, ("chi2_99", "convex_chi2_99", "tls_chi2_99"))
     max_linear_solver_iterations = check_positive_int(
         "max_linear_solver_iterations", max_linear_solver_iterations)
     if not (isinstance(eta, (int, float, np.floating)) and 0 < eta < 1):

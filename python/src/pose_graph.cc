@@ -338,7 +338,7 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
                     "(e.g. 'JACOBI', 'SUBSET'); got '" + preconditioner + "'");
   }
   if (!pg::StringToThresholdRule(threshold_rule, &options.threshold_rule)) {
-    ThrowValueError("`threshold_rule` must be 'chi2_99' or 'convex_chi2_99'; "
+    ThrowValueError("`threshold_rule` must be 'chi2_99', 'convex_chi2_99' or 'tls_chi2_99'; "
                     "got '" + threshold_rule + "'");
   }
   CheckPreconditioner(options.linear_solver_type, options.preconditioner_type,

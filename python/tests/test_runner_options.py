@@ -153,6 +153,9 @@ def test_pose_graph_threshold_rule_and_dynamic_sparsity(graph):
     assert convex.cost != default.cost
     ref = pg_reference(graph, threshold_rule="convex_chi2_99")
     assert convex.cost == ref["cost"] and convex.tau == ref["tau"]
+    tls = ceres_asker.optimize_pose_graph(graph, threshold_rule="tls_chi2_99")
+    assert tls.tau == pytest.approx(np.sqrt(2) * default.tau, rel=1e-12)
+    assert tls.cost == pg_reference(graph, threshold_rule="tls_chi2_99")["cost"]
     dynamic = ceres_asker.optimize_pose_graph(graph, dynamic_sparsity=True)
     assert dynamic.cost == pytest.approx(default.cost, rel=1e-9)
 
