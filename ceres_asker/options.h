@@ -197,6 +197,21 @@ struct Options {
   /// max_num_iterations > final_irls_iterations. 0 disables.
   int final_irls_iterations = 10;
 
+  /// Before the final_irls_iterations, this many iterations end the
+  /// graduation gradually instead of setting every s_i to 0 at once: each
+  /// halves every s_i (the restoration step with γ = ½, a fresh filter) and
+  /// takes one θ step at those scales held fixed (damped IRLS on the scaled
+  /// kernels; a refused step raises λ and tries again). With ½h the scales
+  /// level off well above 0 (a 200-pose 3-D pose graph: h ≈ 22 over 8 loop
+  /// closures), and zeroing them at once decided which blocks became
+  /// outliers by the phase of the filter's cycles: ASKER succeeded there at
+  /// 2 of 8 iteration budgets from 60 to 150, and at all 8 with 6 halvings
+  /// (docs/POSE_GRAPH.md, "The graduation's end"). Also ends a graduation
+  /// stopped by graduation_stationary_tolerance. Applies only with
+  /// final_irls_iterations > 0, never takes the graduation's last
+  /// iteration, and is not used with stop_after_graduation. 0 disables.
+  int final_scale_halvings = 6;
+
   /// The graduation also ends early (as if final_irls_iterations began
   /// there) when two kept cooperative steps in a row each change Ψ by at
   /// most this times |Ψ|: θ has settled and the scales alone no longer move

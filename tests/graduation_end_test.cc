@@ -16,8 +16,9 @@ namespace {
 using testing_util::MeanResidual;
 
 // A robust 1-D mean with 40 % outliers, run for max_iterations with
-// final_irls_iterations = 4 and every iteration kept in the summary.
-Summary RunMean(int max_iterations) {
+// final_irls_iterations = 4 (and by default no final_scale_halvings) and
+// every iteration kept in the summary.
+Summary RunMean(int max_iterations, int final_scale_halvings = 0) {
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.3);
   SmoothTruncatedLoss loss(1.0);
@@ -34,6 +35,7 @@ Summary RunMean(int max_iterations) {
   Options options;
   options.max_num_iterations = max_iterations;
   options.final_irls_iterations = 4;
+  options.final_scale_halvings = final_scale_halvings;
   options.function_tolerance = 0.0;
   options.solver_options.linear_solver_type = ceres::DENSE_QR;
   Summary summary;
@@ -61,6 +63,33 @@ TEST(GraduationEnd, LongerRunsEndTheGraduationBeforeTheFinalIterations) {
   for (size_t t = 3; t < summary.iterations.size(); ++t) {
     EXPECT_EQ(summary.iterations[t].h, 0.0) << "iteration " << t;
   }
+}
+
+// The gradual end (Options::final_scale_halvings = 3): iterations 24–26 of
+// 30 each try one θ step at halved scales held fixed; every halving divides
+// h by exactly 4 (a power of two scales every s_i² exactly), the steps
+// leave h alone, and s is 0 from iteration 27 on, as without halvings.
+TEST(GraduationEnd, FinalScaleHalvingsQuarterHBeforeTheFinalIterations) {
+  const Summary summary = RunMean(30, 3);
+  ASSERT_EQ(summary.iterations.size(), 31u);
+  EXPECT_EQ(summary.graduation_end_iteration, 26);
+  const std::vector<IterationRecord>& it = summary.iterations;
+  // One θ step per level, kept or refused (never a restoration).
+  for (int t = 24; t <= 26; ++t) {
+    SCOPED_TRACE(t);
+    EXPECT_TRUE(it[t].step_kind == StepKind::kCooperative ||
+                it[t].step_kind == StepKind::kRejected);
+  }
+  ASSERT_GT(it[23].h, 0.0);
+  // After iteration 24: halved for its step and again for iteration 25's.
+  EXPECT_EQ(it[24].h, it[23].h / 16.0);
+  EXPECT_EQ(it[25].h, it[24].h / 4.0);
+  EXPECT_EQ(it[26].h, it[25].h);  // the last step: no halving after it
+  for (size_t t = 27; t < it.size(); ++t) EXPECT_EQ(it[t].h, 0.0) << "iteration " << t;
+  // Without halvings the same iterations graduate freely.
+  const Summary plain = RunMean(30, 0);
+  EXPECT_EQ(plain.graduation_end_iteration, 26);
+  EXPECT_NE(plain.iterations[24].h, plain.iterations[23].h / 16.0);
 }
 
 }  // namespace

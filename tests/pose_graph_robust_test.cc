@@ -156,6 +156,29 @@ TEST(PoseGraphWithoutOutliers, AskerReachesTheCleanOptimumWhereCauchyDoes3d) {
   EXPECT_TRUE(AskerReachesTheCleanOptimumWhereCauchyDoes(3, 200));
 }
 
+// With ½h the scales level off above 0 (here h ≈ 22 over the 8 loop
+// closures) and the filter cycles; when the graduation ended by setting
+// every s_i to 0 at once, the phase of that cycle decided which loop
+// closures became outliers: ASKER reached the optimum at 2 of the budgets
+// 60, 70, 80, 90, 100, 110, 120, 150 (100 and 120; elsewhere ATE 1.13 m,
+// 2 of 8 true loop closures dropped, Ψ 25.42 against 24.90). The halvings
+// of Options::final_scale_halvings end it gradually: ATE 0.004 m, Ψ 24.14
+// at every one of them.
+TEST(PoseGraphWithoutOutliers, AskerReachesTheCleanOptimumAtEveryIterationBudget3d) {
+  const Scene scene = MakeScene(3, 200);
+  const double bound = kSuccessFraction * scene.extent;
+  for (int budget : {60, 80, 110, 150}) {
+    SCOPED_TRACE("max_num_iterations " + std::to_string(budget));
+    RunOptions options;
+    options.method = PoseGraphMethod::kAsker;
+    options.max_num_iterations = budget;
+    RunResult result;
+    std::string error;
+    ASSERT_TRUE(RunMethod(scene.clean, scene.start, options, &result, &error)) << error;
+    EXPECT_LE(PositionRmse(result.estimate, scene.reference), bound) << result.brief_report;
+  }
+}
+
 // The same walks with every information matrix scaled by 1e-6 (costs 1e-6
 // of the above; parking-garage, Ψ = 0.63 at its optimum over 6 275 edges,
 // is of that kind). Plain Ceres is scale invariant (its damping is relative

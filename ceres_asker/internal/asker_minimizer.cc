@@ -71,6 +71,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     b.loss_function->Evaluate(r2 / (sigma * sigma), rho);
     const double omega = std::max(0.0, rho[1]);
     const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
+    // Scales held (the graduation's gradual end): IRLS on the scaled kernel.
+    if (scales_held_) return BlockModel{alpha, 0.0, alpha};
     const double b_coef = ScaleDerivative(s) * alpha;
     // Explicit scales: the Δs term's coefficient b_i is set apart
     // (SetCooperativeModel).
@@ -126,7 +128,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       const std::vector<BlockModel>& models = step_solver_.models();
       for (int k = 0; k < data_.num_robust(); ++k) {
         const int i = data_.robust_blocks()[k];
-        step_solver_.scale_coefficients()[i] = ScaleDerivative(scales_[k]) * models[i].alpha;
+        step_solver_.scale_coefficients()[i] =
+            scales_held_ ? 0.0 : ScaleDerivative(scales_[k]) * models[i].alpha;
       }
       const double sqrt_q = std::sqrt(c_h);
       for (int k = 0; k < data_.num_robust(); ++k) {
@@ -139,6 +142,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
 
   // Δs_i by back-substitution: −(b_iᵀ(e_i + A_i Δθ) + κ s_i) / d_i.
   void BackSubstituteScales(double lambda, double lambda_h) {
+    if (scales_held_) {
+      trial_scales_ = scales_;
+      return;
+    }
     if (step_solver_.explicit_scales()) {
       for (int k = 0; k < data_.num_robust(); ++k) {
         trial_scales_[k] = scales_[k] + step_solver_.scale_delta()[k];
@@ -234,7 +241,18 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
 
   // Sets every s_i to 0 for good: the problem is the original one from here
   // on, and the cooperative step is damped IRLS on Ψ (supplement §12).
+  // One level of the graduation's gradual end (Options::final_scale_halvings):
+  // every s_i halved, as by a restoration step with γ = ½, held there for
+  // the next θ step, and a fresh filter for the new (f, h).
+  void HalveScales(double* f, double* h) {
+    for (double& s : scales_) s *= 0.5;
+    scales_held_ = true;
+    filter_ = Filter(options_.filter_margin);
+    Objective(data_.squared_norms(), scales_, f, h);
+  }
+
   void EndGraduation(int iteration, double* f, double* h, double* lambda_h) {
+    scales_held_ = false;
     std::fill(scales_.begin(), scales_.end(), 0.0);
     filter_ = Filter(options_.filter_margin);
     Objective(data_.squared_norms(), scales_, f, h);
@@ -319,6 +337,19 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     bool stalled = false;
     int stall_iterations = 0;
     double stall_reference = current_cost_;
+    // The graduation's gradual end: halvings left to take (each after a
+    // kept step), and why the graduation is ending.
+    int halvings_left = 0;
+    bool ending = false;
+    const char* ending_reason = nullptr;
+    // Only with final IRLS iterations to follow, and never the whole
+    // graduation: at least one iteration graduates before the halvings.
+    const int halvings =
+        options_.final_irls_iterations > 0 && !options_.stop_after_graduation &&
+                max_iterations > options_.final_irls_iterations
+            ? std::min(options_.final_scale_halvings,
+                       max_iterations - options_.final_irls_iterations - 1)
+            : 0;
 
     IterationRecord record0;
     record0.cost = current_cost_;
@@ -340,16 +371,18 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         SetTermination(ceres::CONVERGENCE, m.str());
         return;
       }
-      if (graduating) {
+      if (graduating && !(ending && halvings_left > 0)) {
         const char* reason = nullptr;
-        if (h <= options_.constraint_tolerance) {
+        if (ending) {
+          reason = ending_reason;  // the halvings are done
+        } else if (h <= options_.constraint_tolerance) {
           reason = "h <= constraint_tolerance";
         } else if (stationary) {
           reason = "Psi stationary (graduation_stationary_tolerance)";
         } else if (stalled) {
           reason = "the best Psi stalled (graduation_stationary_tolerance)";
         } else if (max_iterations > options_.final_irls_iterations &&
-                   t == max_iterations - options_.final_irls_iterations + 1) {
+                   t == max_iterations - options_.final_irls_iterations - halvings + 1) {
           // (Only when some iterations are left to graduate, as documented:
           // with max_num_iterations == final_irls_iterations this test would
           // otherwise end the graduation at once and the run be IRLS.)
@@ -358,7 +391,17 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
           // relative either way.
           reason = "final_irls_iterations";
         }
+        if (reason != nullptr && !ending && halvings > 0 &&
+            h > options_.constraint_tolerance) {
+          // Not at once: the halvings first (Options::final_scale_halvings).
+          ending = true;
+          ending_reason = reason;
+          halvings_left = halvings;
+          HalveScales(&f, &h);
+          reason = nullptr;
+        }
         if (reason != nullptr) {
+          ending = false;
           graduating = false;
           last_step_kept = false;
           if (options_.stop_after_graduation) {
@@ -433,16 +476,20 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
                           ? still_steps + 1
                           : 0;
         stationary = graduating && still_steps >= kStillSteps;
-      } else if (!graduating) {
-        // Nothing to restore (every s_i is 0): as Levenberg–Marquardt does,
-        // keep the point, raise λ and try again.
+      } else if (!graduating || ending) {
+        // Nothing to restore (every s_i is 0, or the scales are held): as
+        // Levenberg–Marquardt does, keep the point, raise λ and try again.
         RefuseTrial();
         record.step_kind = StepKind::kRejected;
         ++summary_->num_rejected_steps;
         new_f = f;
         new_h = h;
         lambda *= options_.lambda_increase;
-        if (lambda > kMaxLambda) {
+        if (lambda > kMaxLambda && ending) {
+          // No θ step helps at these scales: on to s = 0.
+          halvings_left = 0;
+          lambda = options_.initial_lambda;
+        } else if (lambda > kMaxLambda) {
           std::ostringstream m;
           m << "No step decreases the cost any more: lambda = " << lambda
             << " > " << kMaxLambda << ".";
@@ -475,6 +522,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       }
       f = new_f;
       h = new_h;
+      // Each level of the gradual end gets one θ step, kept or refused (a
+      // point already stationary at these scales refuses every step; λ has
+      // been raised for the next level's).
+      if (ending && halvings_left > 0 && --halvings_left > 0) HalveScales(&f, &h);
       final_scales_ = scales_;
       summary_->final_f = f;
       summary_->final_h = h;
@@ -508,6 +559,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   static constexpr int kStillSteps = 2;
 
   Filter filter_;
+  // During the graduation's gradual end the scales are held for the θ step.
+  bool scales_held_ = false;
   double kappa_ = 0.0;
   double model_c_ = 0.0;  // c_h + λ of the current model
   std::vector<double> scales_;

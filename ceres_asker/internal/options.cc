@@ -77,6 +77,7 @@ Options Options::Paper() {
   options.initial_lambda = 0.5;
   options.half_h_in_step = false;
   options.final_irls_iterations = 0;
+  options.final_scale_halvings = 0;
   options.initial_weight_floor = 0.0;
   return options;
 }
@@ -86,6 +87,7 @@ Options Options::Reference() {
   options.initial_lambda = 0.1;
   options.half_h_in_step = true;
   options.final_irls_iterations = 0;
+  options.final_scale_halvings = 0;
   options.initial_weight_floor = 0.0;
   return options;
 }
@@ -120,6 +122,7 @@ bool Options::IsValid(std::string* error) const {
           "lambda_h_decrease", lambda_h_decrease, "in (0, 1]");
   v.Check(final_irls_iterations >= 0, "final_irls_iterations",
           final_irls_iterations, ">= 0");
+  v.Check(final_scale_halvings >= 0, "final_scale_halvings", final_scale_halvings, ">= 0");
   v.Check(restoration_grid_size >= 2, "restoration_grid_size",
           restoration_grid_size, ">= 2");
   v.Check(Finite(restoration_max_gamma) && restoration_max_gamma > 0.0 &&

@@ -204,6 +204,7 @@ void ApplyOptions(const py::dict& extra, ceres_asker::Options* o) {
   };
   static const std::unordered_map<std::string, int O::*> ints = {
       {"final_irls_iterations", &O::final_irls_iterations},
+      {"final_scale_halvings", &O::final_scale_halvings},
       {"restoration_grid_size", &O::restoration_grid_size},
       {"max_linear_solver_failures", &O::max_linear_solver_failures},
       {"gnc_levels", &O::gnc_levels},
