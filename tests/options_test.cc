@@ -28,6 +28,7 @@ TEST(Options, DefaultsAreValidWithThePaperConstantsAndTheMeasuredFormulation) {
   EXPECT_EQ(options.restoration_grid_size, 21);
   EXPECT_TRUE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 10);
+  EXPECT_EQ(options.final_scale_halvings, 6);
   EXPECT_EQ(options.scale_handling, ScaleHandling::kEliminated);
 }
 
@@ -37,6 +38,7 @@ TEST(Options, ReferencePresetUsesTheAuthorsConventions) {
   EXPECT_EQ(options.initial_lambda, 0.1);
   EXPECT_TRUE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 0);
+  EXPECT_EQ(options.final_scale_halvings, 0);
 }
 
 TEST(Options, PaperPresetIsThePaperAsWritten) {
@@ -45,6 +47,7 @@ TEST(Options, PaperPresetIsThePaperAsWritten) {
   EXPECT_EQ(options.initial_lambda, 0.5);
   EXPECT_FALSE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 0);
+  EXPECT_EQ(options.final_scale_halvings, 0);
 }
 
 struct InvalidCase {
@@ -81,6 +84,7 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{"initial_lambda_h", [](Options* o) { o->initial_lambda_h = -1; }, "-1"},
         InvalidCase{"lambda_h_decrease", [](Options* o) { o->lambda_h_decrease = 2; }, "2"},
         InvalidCase{"final_irls_iterations", [](Options* o) { o->final_irls_iterations = -2; }, "-2"},
+        InvalidCase{"final_scale_halvings", [](Options* o) { o->final_scale_halvings = -1; }, "-1"},
         InvalidCase{"relative_damping_floor", [](Options* o) { o->relative_damping_floor = 2; }, "2"},
         InvalidCase{"restoration_grid_size", [](Options* o) { o->restoration_grid_size = 1; }, "1"},
         InvalidCase{"restoration_max_gamma", [](Options* o) { o->restoration_max_gamma = 3; }, "3"},
