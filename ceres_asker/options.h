@@ -218,10 +218,17 @@ struct Options {
   /// it (with ½h some scales never reach 0 and h levels off, so h itself
   /// cannot tell); or when for 10 iterations the best Ψ has not fallen by
   /// more than this times itself (the filter trades f against h without
-  /// finding a lower Ψ). 0 (the default) disables; the drop-in
-  /// Solve(ceres::Solver::Options, …) sets it to the user's
-  /// function_tolerance.
-  double graduation_stationary_tolerance = 0.0;
+  /// finding a lower Ψ). The end then comes through final_scale_halvings
+  /// like the fixed one. 0 disables (Paper() and Reference(), whose
+  /// graduations run to the end); the drop-in Solve(ceres::Solver::Options,
+  /// …) sets it from the user's function_tolerance. The default, 1e-6, is
+  /// the confirmatory study's pick (docs/DEFAULT_STUDY.md): on the 90 fresh
+  /// city scenes Ψ@100 is lower than without it on 87, the three BAL files'
+  /// runs never end early, and on the 400-pose generated pose graphs ASKER
+  /// ends where it did in 36–55 iterations instead of 91–100. It was not
+  /// adopted before final_scale_halvings: ending the graduation by setting
+  /// s to 0 at once, it failed a 3-D pose-graph test (ATE 1.13 m).
+  double graduation_stationary_tolerance = 1e-6;
 
   /// Stop when the graduation ends (h ≤ constraint_tolerance, stationary,
   /// or final_irls_iterations reached) instead of running on with s = 0:

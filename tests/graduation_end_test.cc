@@ -36,6 +36,8 @@ Summary RunMean(int max_iterations, int final_scale_halvings = 0) {
   options.max_num_iterations = max_iterations;
   options.final_irls_iterations = 4;
   options.final_scale_halvings = final_scale_halvings;
+  // The fixed end only: the stationary end would come first here.
+  options.graduation_stationary_tolerance = 0.0;
   options.function_tolerance = 0.0;
   options.solver_options.linear_solver_type = ceres::DENSE_QR;
   Summary summary;

@@ -29,6 +29,7 @@ TEST(Options, DefaultsAreValidWithThePaperConstantsAndTheMeasuredFormulation) {
   EXPECT_TRUE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 10);
   EXPECT_EQ(options.final_scale_halvings, 6);
+  EXPECT_EQ(options.graduation_stationary_tolerance, 1e-6);
   EXPECT_EQ(options.scale_handling, ScaleHandling::kEliminated);
 }
 
@@ -39,6 +40,7 @@ TEST(Options, ReferencePresetUsesTheAuthorsConventions) {
   EXPECT_TRUE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 0);
   EXPECT_EQ(options.final_scale_halvings, 0);
+  EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
 }
 
 TEST(Options, PaperPresetIsThePaperAsWritten) {
@@ -48,6 +50,7 @@ TEST(Options, PaperPresetIsThePaperAsWritten) {
   EXPECT_FALSE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 0);
   EXPECT_EQ(options.final_scale_halvings, 0);
+  EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
 }
 
 struct InvalidCase {

@@ -78,6 +78,7 @@ Options Options::Paper() {
   options.half_h_in_step = false;
   options.final_irls_iterations = 0;
   options.final_scale_halvings = 0;
+  options.graduation_stationary_tolerance = 0.0;
   options.initial_weight_floor = 0.0;
   return options;
 }
@@ -88,6 +89,7 @@ Options Options::Reference() {
   options.half_h_in_step = true;
   options.final_irls_iterations = 0;
   options.final_scale_halvings = 0;
+  options.graduation_stationary_tolerance = 0.0;
   options.initial_weight_floor = 0.0;
   return options;
 }
