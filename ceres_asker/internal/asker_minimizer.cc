@@ -337,6 +337,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     bool stalled = false;
     int stall_iterations = 0;
     double stall_reference = current_cost_;
+    const double start_cost = current_cost_;
     // The graduation's gradual end: halvings left to take (each after a
     // kept step), and why the graduation is ending.
     int halvings_left = 0;
@@ -538,7 +539,12 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       if (tol > 0.0 && best_cost_ < stall_reference - tol * std::abs(stall_reference)) {
         stall_reference = best_cost_;
         stall_iterations = 0;
-      } else {
+      } else if (best_cost_ < start_cost) {
+        // Only once the graduation has found a Ψ below the start's: widened
+        // kernels first raise Ψ (inliers and outliers alike weigh in), and
+        // counting from the start then ended graduations that had not yet
+        // come down (a COLMAP model, ar_final_try: Ψ 0.5-2.5 % above the
+        // fixed end's, the start returned).
         ++stall_iterations;
       }
       stalled = graduating && tol > 0.0 && stall_iterations >= kStallIterations;
