@@ -224,8 +224,9 @@ struct Options {
   /// …) sets it from the user's function_tolerance. The default, 1e-6, is
   /// the confirmatory study's pick (docs/DEFAULT_STUDY.md): on the 90 fresh
   /// city scenes Ψ@100 is lower than without it on 87, the three BAL files'
-  /// runs never end early, and on the 400-pose generated pose graphs ASKER
-  /// ends where it did in 36–55 iterations instead of 91–100. It was not
+  /// runs never end early, and on pose graphs up to 50 % outliers (the
+  /// generated walks, intel, FR079, MITb) ASKER ends at the same Ψ in
+  /// 30–55 iterations instead of 91–100. It was not
   /// adopted before final_scale_halvings: ending the graduation by setting
   /// s to 0 at once, it failed a 3-D pose-graph test (ATE 1.13 m).
   double graduation_stationary_tolerance = 1e-6;
