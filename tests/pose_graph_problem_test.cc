@@ -191,6 +191,40 @@ TEST(PoseGraphProblem, LoopClosuresAreRobustAtTheChiSquareThreshold) {
   }
 }
 
+
+// The problem of a generated 200-pose graph of that dimension under the
+// rule: its τ is `expected`, and every loop closure (and nothing else) has a
+// SmoothTruncatedLoss with that τ.
+::testing::AssertionResult EveryLoopClosureHasTheRulesThreshold(int dimension, ThresholdRule rule,
+                                                                double expected) {
+  SyntheticGraphOptions options;
+  options.dimension = dimension;
+  options.num_poses = 200;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  std::string error;
+  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
+                                     RobustEdges::kLoopClosures, rule, &error);
+  if (pg == nullptr) return ::testing::AssertionFailure() << error;
+  if (pg->tau() != expected) {
+    return ::testing::AssertionFailure() << "tau " << pg->tau() << " != " << expected;
+  }
+  int checked = 0;
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    const auto* truncated = dynamic_cast<const SmoothTruncatedLoss*>(
+        pg->problem()->GetLossFunctionForResidualBlock(pg->residual_blocks()[e]));
+    if (truncated == nullptr) continue;
+    if (truncated->tau() != expected) {
+      return ::testing::AssertionFailure() << "edge " << e << ": tau " << truncated->tau();
+    }
+    ++checked;
+  }
+  if (checked != graph.NumLoopClosures()) {
+    return ::testing::AssertionFailure()
+           << checked << " robust edges, " << graph.NumLoopClosures() << " loop closures";
+  }
+  return ::testing::AssertionSuccess();
+}
+
 TEST(PoseGraphProblem, TheConvexRuleTriplesTheSquaredThresholdForEveryKernelWithAScale) {
   EXPECT_DOUBLE_EQ(InlierThreshold(2, ThresholdRule::kConvexChiSquare99),
                    std::sqrt(3.0 * kChiSquare99Dof3));
@@ -203,24 +237,8 @@ TEST(PoseGraphProblem, TheConvexRuleTriplesTheSquaredThresholdForEveryKernelWith
   EXPECT_EQ(rule, ThresholdRule::kChiSquare99);
   EXPECT_FALSE(StringToThresholdRule("chi2", &rule));
 
-  SyntheticGraphOptions options;
-  options.num_poses = 200;
-  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
-  std::string error;
-  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
-                                     RobustEdges::kLoopClosures,
-                                     ThresholdRule::kConvexChiSquare99, &error);
-  ASSERT_NE(pg, nullptr) << error;
-  EXPECT_DOUBLE_EQ(pg->tau(), std::sqrt(3.0 * kChiSquare99Dof3));
-  int checked = 0;
-  for (size_t e = 0; e < graph.edges.size(); ++e) {
-    const auto* truncated = dynamic_cast<const SmoothTruncatedLoss*>(
-        pg->problem()->GetLossFunctionForResidualBlock(pg->residual_blocks()[e]));
-    if (truncated == nullptr) continue;
-    EXPECT_DOUBLE_EQ(truncated->tau(), pg->tau());
-    ++checked;
-  }
-  EXPECT_EQ(checked, graph.NumLoopClosures());
+  EXPECT_TRUE(EveryLoopClosureHasTheRulesThreshold(2, ThresholdRule::kConvexChiSquare99,
+                                                   std::sqrt(3.0 * kChiSquare99Dof3)));
 }
 
 TEST(PoseGraphProblem, TheTlsRuleDoublesTheSquaredThreshold) {
@@ -240,25 +258,8 @@ TEST(PoseGraphProblem, TheTlsRuleDoublesTheSquaredThreshold) {
   EXPECT_FALSE(StringToThresholdRule("tls", &rule));
   EXPECT_FALSE(StringToThresholdRule("tls_chi2_99 ", &rule));
 
-  SyntheticGraphOptions options;
-  options.dimension = 3;
-  options.num_poses = 200;
-  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
-  std::string error;
-  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
-                                     RobustEdges::kLoopClosures,
-                                     ThresholdRule::kTlsChiSquare99, &error);
-  ASSERT_NE(pg, nullptr) << error;
-  EXPECT_DOUBLE_EQ(pg->tau(), std::sqrt(2.0 * kChiSquare99Dof6));
-  int checked = 0;
-  for (size_t e = 0; e < graph.edges.size(); ++e) {
-    const auto* truncated = dynamic_cast<const SmoothTruncatedLoss*>(
-        pg->problem()->GetLossFunctionForResidualBlock(pg->residual_blocks()[e]));
-    if (truncated == nullptr) continue;
-    EXPECT_DOUBLE_EQ(truncated->tau(), pg->tau());
-    ++checked;
-  }
-  EXPECT_EQ(checked, graph.NumLoopClosures());
+  EXPECT_TRUE(EveryLoopClosureHasTheRulesThreshold(3, ThresholdRule::kTlsChiSquare99,
+                                                   std::sqrt(2.0 * kChiSquare99Dof6)));
 }
 
 TEST(PoseGraphProblem, HeldStartWidthScaleKeepsTheChiSquareRulesStartWidth) {
