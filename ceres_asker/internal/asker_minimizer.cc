@@ -239,8 +239,6 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     }
   }
 
-  // Sets every s_i to 0 for good: the problem is the original one from here
-  // on, and the cooperative step is damped IRLS on Ψ (supplement §12).
   // One level of the graduation's gradual end (Options::final_scale_halvings):
   // every s_i halved, as by a restoration step with γ = ½, held there for
   // the next θ step, and a fresh filter for the new (f, h).
@@ -251,6 +249,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     Objective(data_.squared_norms(), scales_, f, h);
   }
 
+  // Sets every s_i to 0 for good: the problem is the original one from here
+  // on, and the cooperative step is damped IRLS on Ψ (supplement §12).
   void EndGraduation(int iteration, double* f, double* h, double* lambda_h) {
     scales_held_ = false;
     std::fill(scales_.begin(), scales_.end(), 0.0);
@@ -338,8 +338,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     int stall_iterations = 0;
     double stall_reference = current_cost_;
     const double start_cost = current_cost_;
-    // The graduation's gradual end: halvings left to take (each after a
-    // kept step), and why the graduation is ending.
+    // The graduation's gradual end: halvings left to take (one per step,
+    // kept or refused), and why the graduation is ending.
     int halvings_left = 0;
     bool ending = false;
     const char* ending_reason = nullptr;
