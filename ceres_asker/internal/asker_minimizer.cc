@@ -338,10 +338,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     int stall_iterations = 0;
     double stall_reference = current_cost_;
     const double start_cost = current_cost_;
-    // The graduation's gradual end: halvings left to take (one per step,
-    // kept or refused), and why the graduation is ending.
+    // The graduation's gradual end (under way while scales_held_): halvings
+    // left to take (one per step, kept or refused), and why it is ending.
     int halvings_left = 0;
-    bool ending = false;
     const char* ending_reason = nullptr;
     // Only with final IRLS iterations to follow, and never the whole
     // graduation: at least one iteration graduates before the halvings.
@@ -372,9 +371,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         SetTermination(ceres::CONVERGENCE, m.str());
         return;
       }
-      if (graduating && !(ending && halvings_left > 0)) {
+      if (graduating && !(scales_held_ && halvings_left > 0)) {
         const char* reason = nullptr;
-        if (ending) {
+        if (scales_held_) {
           reason = ending_reason;  // the halvings are done
         } else if (h <= options_.constraint_tolerance) {
           reason = "h <= constraint_tolerance";
@@ -392,17 +391,15 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
           // relative either way.
           reason = "final_irls_iterations";
         }
-        if (reason != nullptr && !ending && halvings > 0 &&
+        if (reason != nullptr && !scales_held_ && halvings > 0 &&
             h > options_.constraint_tolerance) {
           // Not at once: the halvings first (Options::final_scale_halvings).
-          ending = true;
           ending_reason = reason;
           halvings_left = halvings;
           HalveScales(&f, &h);
           reason = nullptr;
         }
         if (reason != nullptr) {
-          ending = false;
           graduating = false;
           last_step_kept = false;
           if (options_.stop_after_graduation) {
@@ -477,7 +474,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
                           ? still_steps + 1
                           : 0;
         stationary = graduating && still_steps >= kStillSteps;
-      } else if (!graduating || ending) {
+      } else if (!graduating || scales_held_) {
         // Nothing to restore (every s_i is 0, or the scales are held): as
         // Levenberg–Marquardt does, keep the point, raise λ and try again.
         RefuseTrial();
@@ -486,7 +483,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         new_f = f;
         new_h = h;
         lambda *= options_.lambda_increase;
-        if (lambda > kMaxLambda && ending) {
+        if (lambda > kMaxLambda && scales_held_) {
           // No θ step helps at these scales: on to s = 0.
           halvings_left = 0;
           lambda = options_.initial_lambda;
@@ -526,7 +523,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       // Each level of the gradual end gets one θ step, kept or refused (a
       // point already stationary at these scales refuses every step; λ has
       // been raised for the next level's).
-      if (ending && halvings_left > 0 && --halvings_left > 0) HalveScales(&f, &h);
+      if (scales_held_ && halvings_left > 0 && --halvings_left > 0) HalveScales(&f, &h);
       final_scales_ = scales_;
       summary_->final_f = f;
       summary_->final_h = h;

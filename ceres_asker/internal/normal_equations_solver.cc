@@ -416,9 +416,8 @@ void NormalEquationsSolver::AccumulateScalarRow(int block, const ScalarRow& row,
     g[c] += dot;
     norms[c] += sq;
   }
-  const int offset = PairOffset(row.fx, row.fx);
   for (int c = 0; c < w; ++c) {
-    double* column = s->values + colptr_[f_offset_[row.fx] + c] + offset;
+    double* column = s->values + colptr_[f_offset_[row.fx] + c] + row.diagonal;
     for (int rr = 0; rr < w; ++rr) {
       double v = 0.0;
       v += a[rr] * a[c];

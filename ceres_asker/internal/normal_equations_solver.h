@@ -200,8 +200,9 @@ class NormalEquationsSolver {
   // the same arithmetic in the same order (the same bits). slot < 0: the
   // row takes the general path.
   struct ScalarRow {
-    int slot = -1;  // of the parameter block in the residual block
-    int fx = -1;    // its index among the reduced blocks
+    int slot = -1;      // of the parameter block in the residual block
+    int fx = -1;        // its index among the reduced blocks
+    int diagonal = -1;  // PairOffset(fx, fx), looked up once
   };
   void AccumulateScalarRow(int block, const ScalarRow& row, const BlockModel& model,
                            ThreadScratch* scratch) const;

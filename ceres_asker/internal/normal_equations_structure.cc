@@ -267,6 +267,9 @@ void NormalEquationsSolver::BuildStructure(
       }
     }
   }
+  for (ScalarRow& row : scalar_rows_) {
+    if (row.slot >= 0) row.diagonal = PairOffset(row.fx, row.fx);
+  }
 
   // Storage of what the back-substitution needs.
   e_matrix_offset_.assign(num_e + 1, 0);
