@@ -22,6 +22,17 @@ GENERATED block of the page ("linear solver study"):
       --study=linear_solvers --datasets=M3500,torus3D,synthetic_2d:10000 \
       --fractions=0,0.1,0.3,0.5 --seeds=1 --jobs=2 --max_time=60
 
+--study=timing measures ASKER's wall time against GTSAM's GncOptimizer side
+by side (ASKER, GTSAM, ASKER, ASKER per run, fresh runs, not the cache)
+on --datasets x --fractions x --models x --seeds, into its own GENERATED
+block ("timing study"):
+
+  build-pg/python-venv/bin/python benchmarks/pose_graph_benchmark.py \
+      --build_dir=build-pg --study=timing --datasets=synthetic_2d,intel@0.1:0.3 \
+      --fractions=0.3,0.5 --gtsam_max_time=60
+
+(name@0.1:0.3: that dataset at those rates instead of --fractions).
+
 Each run is one call of build/examples/pose_graph/pose_graph_solver, whose
 last line ("RESULT {json}") carries the metrics. Runs are cached in
 <build_dir>/pose_graph_benchmark/results.jsonl, keyed by their arguments, so
@@ -175,7 +186,7 @@ def run_gtsam_limited(graph_path, reference_csv, dimension, num_odometry_mask, n
     for line in proc.stdout.splitlines():
         if line.startswith("GTSAM "):
             return json.loads(line[len("GTSAM "):])
-    raise RuntimeError((proc.stderr or proc.stdout).strip()[-500:])
+    raise RuntimeError(f"exit {proc.returncode}: " + (proc.stderr or proc.stdout).strip()[-500:])
 
 
 def gtsam_worker(spec):
@@ -361,6 +372,143 @@ def linear_solver_study(args, runner, root):
     print("wrote", args.output)
 
 
+TIMING_BEGIN = "<!-- BEGIN GENERATED timing study by benchmarks/pose_graph_benchmark.py -->"
+TIMING_END = "<!-- END GENERATED timing study -->"
+
+
+def timing_study(args, runner, root):
+    """ASKER's wall time against GTSAM's GncOptimizer, side by side: per run
+    (dataset x fraction x model x seed) ASKER, GTSAM, ASKER, ASKER, one after
+    another on the same graph, so both see the same machine load; the
+    ASKER time is the median of its --repeats runs. Both times are the
+    optimisation's alone (the solver's RESULT time, GTSAM's optimize()).
+    Fresh runs, never the matrix's cache: kept in timing.jsonl (resumed by
+    key), into its own GENERATED block of the page ("timing study")."""
+    fractions = [float(x) for x in args.fractions.split(",")]
+    models = args.models.split(",")
+    seeds = [int(x) for x in args.seeds.split(",")]
+    path = os.path.join(runner.work, "timing.jsonl")
+    done = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                entry = json.loads(line)
+                done[entry["key"]] = entry["result"]
+    common = [f"--num_threads={args.num_threads}", f"--linear_solver={args.linear_solver}",
+              f"--max_num_iterations={args.max_num_iterations}",
+              f"--max_solver_time_in_seconds={args.max_time}"]
+
+    def fresh(flags):
+        proc = subprocess.run([runner.solver] + flags, capture_output=True, text=True)
+        for line in proc.stdout.splitlines():
+            if line.startswith("RESULT "):
+                return json.loads(line[len("RESULT "):])
+        raise RuntimeError((proc.stderr or proc.stdout).strip()[-500:])
+
+    rows = []
+    for spec in args.datasets.split(","):
+        # name@0.1:0.3 runs that dataset at those rates only.
+        dataset, _, rates = spec.partition("@")
+        inp = dataset_input(dataset, args.data_dir)
+        ref_csv = os.path.join(runner.work, f"{dataset}.reference.csv")
+        ref = runner.solver_run(inp + ["--method=l2", "--outlier_fraction=0",
+                                       f"--write_reference={ref_csv}"] + common)
+        if "error" in ref or not os.path.exists(ref_csv):
+            print(f"  {dataset}: no reference, skipped", file=sys.stderr)
+            continue
+        for fraction in ([float(x) for x in rates.split(":")] if rates else fractions):
+            for model in models:
+                for seed in seeds:
+                    tag = f"{dataset}.{fraction}.{model}.{seed}"
+                    key = f"{tag} repeats={args.repeats} {' '.join(common)}"
+                    if key not in done:
+                        graph = os.path.join(runner.work, tag + ".timing.g2o")
+                        flags = inp + ["--method=asker", f"--outlier_fraction={fraction}",
+                                       f"--outlier_model={model}", f"--seed={seed}",
+                                       f"--reference={ref_csv}"] + common
+                        runs = [fresh(flags + [f"--write_graph={graph}"])]
+                        mask = edge_mask_from_g2o(graph)
+                        for attempt in (1, 2):  # one retry: a worker once died silently
+                            try:
+                                g = run_gtsam_limited(graph, ref_csv,
+                                                      3 if dataset_is_3d(ref) else 2, mask,
+                                                      args.num_threads, args.gtsam_max_time)
+                                break
+                            except RuntimeError as e:
+                                print(f"  {tag}: gtsam failed (attempt {attempt}): {e}",
+                                      file=sys.stderr)
+                        else:
+                            continue
+                        runs += [fresh(flags) for _ in range(args.repeats - 1)]
+                        a = runs[0]
+                        result = {"asker_times": [r["time"] for r in runs],
+                                  "asker_iterations": a["iterations"],
+                                  "asker_success": a["success"], "asker_ate": a["ate"],
+                                  "gtsam_time": g["time"],
+                                  "gtsam_timed_out": bool(g.get("timed_out")),
+                                  "gtsam_ate": g.get("ate"),
+                                  "gtsam_success": (g["ate"] <= 0.01 * a["extent"]
+                                                    if "ate" in g else None)}
+                        done[key] = result
+                        with open(path, "a") as f:
+                            f.write(json.dumps({"key": key, "result": result}) + "\n")
+                        os.remove(graph)
+                    r = done[key]
+                    t = median(r["asker_times"])
+                    rows.append((dataset, fraction, model, seed, t, r))
+                    print(f"  {tag}: asker {fmt(t)} s, gtsam {fmt(r['gtsam_time'])} s"
+                          f"{' (stopped)' if r['gtsam_timed_out'] else ''}, ratio "
+                          f"{fmt(t / r['gtsam_time'])}", flush=True)
+
+    out = [TIMING_BEGIN, ""]
+    cmd = "python3 " + " ".join(os.path.relpath(a, root) if a == __file__ else a
+                                for a in sys.argv)
+    out.append(f"- command: `{cmd}`")
+    out.append(f"- machine: {cpu_model()}, `nproc` = {os.cpu_count()}; threads per run: "
+               f"{args.num_threads}; linear solver: {args.linear_solver}; limits: "
+               f"{args.max_num_iterations} iterations, {fmt(args.max_time)} s (ASKER), "
+               f"{fmt(args.gtsam_max_time)} s (GTSAM)")
+    out.append(f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
+               f"; commit: {git_commit(root)}; gtsam {gtsam_version()}")
+    out.append("")
+    out.append("Per cell (median over the seeds): ASKER's seconds (median of its "
+               f"{args.repeats} runs per seed), GTSAM's, and the ratio per seed; ✓/✗ = "
+               "success (ATE ≤ 1 % of the extent). ⏱ = GTSAM stopped by its limit (the ratio "
+               "is then an upper bound).")
+    out.append("")
+    out.append("| dataset | p | model | ASKER s | GTSAM s | ratio per seed | ≤ 0.2 | "
+               "ASKER ok | GTSAM ok |")
+    out.append("|---|---:|---|---:|---:|---|---:|---|---|")
+    cells = {}
+    for row in rows:
+        cells.setdefault(row[:3], []).append(row)
+    runs_ok = runs_decided = cells_ok = cells_decided = 0
+    for (dataset, fraction, model), rs in cells.items():
+        ratios = [t / r["gtsam_time"] for *_, t, r in rs]
+        decided = [t / r["gtsam_time"] <= 0.2 or not r["gtsam_timed_out"] for *_, t, r in rs]
+        below = sum(1 for x in ratios if x <= 0.2)
+        runs_ok += below
+        runs_decided += sum(decided)
+        if all(decided):
+            cells_decided += 1
+            cells_ok += median(ratios) <= 0.2
+        timed = any(r["gtsam_timed_out"] for *_, r in rs)
+        ok = lambda key: "".join("✓" if r[key] else ("✗" if r[key] is not None else "?")
+                                 for *_, r in rs)
+        out.append(f"| {dataset} | {fraction:.0%} | {model} | {fmt(median([t for *_, t, _ in rs]))}"
+                   f" | {fmt(median([r['gtsam_time'] for *_, r in rs]))}{' ⏱' if timed else ''}"
+                   f" | {', '.join(fmt(x, 2) for x in ratios)} | {below}/{len(rs)}"
+                   f" | {ok('asker_success')} | {ok('gtsam_success')} |")
+    out.append("")
+    out.append(f"Runs at or below 0.2× GTSAM's time: {runs_ok} of {runs_decided} decided "
+               f"({len(rows)} run); cells whose median ratio is at or below 0.2: {cells_ok} of "
+               f"{cells_decided} decided ({len(cells)} run).")
+    out.append("")
+    out.append(TIMING_END)
+    replace_block(args.output, TIMING_BEGIN, TIMING_END, "\n".join(out) + "\n")
+    print("wrote", args.output)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -391,7 +539,9 @@ def main():
                         help="ASKER's s0 lowered so that the graduation starts at the chi2_99 "
                         "rule's width whatever --threshold_rule says "
                         "(pose_graph_solver --hold_start_width)")
-    parser.add_argument("--study", default="", help="linear_solvers: see the docstring")
+    parser.add_argument("--study", default="", help="linear_solvers or timing: see the docstring")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="--study=timing: ASKER runs per seed (their median is its time)")
     parser.add_argument("--study_methods", default="ceres_cauchy,asker")
     parser.add_argument("--study_solvers",
                         default="sparse_normal_cholesky,sparse_normal_cholesky:dynamic,"
@@ -424,8 +574,12 @@ def main():
     if args.study == "linear_solvers":
         linear_solver_study(args, runner, root)
         return
+    if args.study == "timing":
+        timing_study(args, runner, root)
+        return
     if args.study:
-        sys.exit(f"pose_graph_benchmark.py: --study={args.study} is not linear_solvers")
+        sys.exit(f"pose_graph_benchmark.py: --study={args.study} is neither linear_solvers "
+                 "nor timing")
 
     have_gtsam = False
     if not args.no_gtsam:
