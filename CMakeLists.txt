@@ -41,6 +41,7 @@ add_library(ceres_asker
   ceres_asker/internal/filter.cc
   ceres_asker/internal/half_quadratic.cc
   ceres_asker/internal/kernel_convexity.cc
+  ceres_asker/internal/weight_threshold.cc
   ceres_asker/internal/linear_model_solver.cc
   ceres_asker/internal/mhq_minimizer.cc
   ceres_asker/internal/minimizer.cc

@@ -36,6 +36,7 @@ ceres_asker_add_test(baselines_test baselines_test.cc)
 ceres_asker_add_test(drop_in_test drop_in_test.cc)
 ceres_asker_add_test(mhq_test mhq_test.cc)
 ceres_asker_add_test(initial_scales_test initial_scales_test.cc)
+ceres_asker_add_test(weight_threshold_test weight_threshold_test.cc)
 
 # Bundle adjustment pieces (examples/bal).
 include(${CMAKE_CURRENT_SOURCE_DIR}/bal_tests.cmake OPTIONAL)

@@ -11,6 +11,7 @@
 #include "ceres_asker/internal/minimizer.h"
 #include "ceres_asker/internal/restoration.h"
 #include "ceres_asker/internal/thread_pool.h"
+#include "ceres_asker/internal/weight_threshold.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -262,34 +263,55 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
 
   // A block whose kernel, widened to σ0 = 1 + s0², still gives it less
   // than initial_weight_floor of its weight at 0 starts with the smallest σ
-  // that gives it that much (found by bisection on the block's own loss).
-  // Otherwise such a block has no gradient in θ at all at the start, and
-  // where every block of a kind is like that (the loop closures of a pose
-  // graph started from chained odometry) the start is a stationary point of
-  // f and the graduation ends where it began.
+  // that gives it that much. Otherwise such a block has no gradient in θ at
+  // all at the start, and where every block of a kind is like that (the
+  // loop closures of a pose graph started from chained odometry) the start
+  // is a stationary point of f and the graduation ends where it began.
+  //
+  // The kernel is evaluated at r²/σ², so that σ is √(r² / z*) with z* the
+  // largest argument at which the kernel's weight is the floor: one search
+  // per kernel (blocks usually share theirs, and consecutive blocks share
+  // it when they do), not one bisection per block — that was a third of a
+  // 2000-residual least_squares call (docs/PYTHON.md). A kernel whose
+  // weight is not monotone in z may fail the check on the result; such a
+  // block falls back to a bisection of its own.
   void RaiseInitialScales() {
     const double fraction = options_.initial_weight_floor;
     if (fraction <= 0.0) return;
+    const ceres::LossFunction* last_loss = nullptr;
+    double target = 0.0, z_star = 0.0;
     for (int k = 0; k < data_.num_robust(); ++k) {
       const int i = data_.robust_blocks()[k];
       const ceres::LossFunction& loss = *data_.residual_blocks()[i].loss_function;
       const double r2 = data_.squared_norm(i);
       double rho[3];
-      loss.Evaluate(0.0, rho);
-      const double target = fraction * rho[1];
+      if (&loss != last_loss) {
+        last_loss = &loss;
+        loss.Evaluate(0.0, rho);
+        target = fraction * rho[1];
+        if (target > 0.0) z_star = LargestArgumentWithWeight(loss, target);
+      }
       auto weight = [&](double sigma) {
         loss.Evaluate(r2 / (sigma * sigma), rho);
         return rho[1];
       };
       double lo = 1.0 + scales_[k] * scales_[k];
       if (!(target > 0.0) || weight(lo) >= target) continue;
-      double hi = lo;
-      while (weight(hi) < target && hi < 1e150) hi *= 2.0;
-      for (int it = 0; it < 60; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (weight(mid) < target ? lo : hi) = mid;
+      double sigma = std::min(1e150, std::max(lo, std::sqrt(r2 / z_star)));
+      // r²/σ² may round to just above z*: a few ulps more σ.
+      for (int nudge = 0; nudge < 4 && weight(sigma) < target; ++nudge) {
+        sigma *= 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
       }
-      scales_[k] = std::sqrt(hi - 1.0);
+      if (weight(sigma) < target) {
+        double hi = lo;
+        while (weight(hi) < target && hi < 1e150) hi *= 2.0;
+        for (int it = 0; it < 60; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (weight(mid) < target ? lo : hi) = mid;
+        }
+        sigma = hi;
+      }
+      scales_[k] = std::sqrt(sigma - 1.0);
       ++summary_->num_raised_initial_scales;
     }
   }

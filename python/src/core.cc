@@ -32,13 +32,15 @@ void RegisterPoseGraph(py::module_& m);
 
 namespace {
 
-/// Component i of f(x), with x the problem's one parameter block.
+/// Component i of f(x), with x the problem's one parameter block. Made in
+/// an array (ceres::CostFunction cannot be moved), then bound to its i.
 class ComponentCost final : public ceres::CostFunction {
  public:
-  ComponentCost(SharedEvaluation* evaluation, int i, int n)
-      : evaluation_(evaluation), i_(i) {
-    set_num_residuals(1);
-    mutable_parameter_block_sizes()->push_back(n);
+  ComponentCost() { set_num_residuals(1); }
+  void Bind(SharedEvaluation* evaluation, int i, int n) {
+    evaluation_ = evaluation;
+    i_ = i;
+    mutable_parameter_block_sizes()->assign(1, n);
   }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
@@ -47,8 +49,8 @@ class ComponentCost final : public ceres::CostFunction {
   }
 
  private:
-  SharedEvaluation* evaluation_;  // not owned
-  int i_;
+  SharedEvaluation* evaluation_ = nullptr;  // not owned
+  int i_ = 0;
 };
 
 /// Component i of f(x) in the sparse form: its parameter blocks are the
@@ -295,9 +297,20 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
 
   std::unique_ptr<ceres::LossFunction> loss_function = MakeLoss(loss, f_scale);
   CopyToParameterArrays copy_to_parameter_arrays;
+  // The dense form's m cost functions in one array, declared before the
+  // problem so that they outlive it: one allocation instead of m (a
+  // 2000-residual call spent a fifth of its fixed cost building and
+  // freeing the problem). Its blocks are built right by construction (one
+  // parameter block of size n), so Ceres' per-block safety checks are off.
+  std::unique_ptr<ComponentCost[]> component_costs;
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  if (sparse) problem_options.evaluation_callback = &copy_to_parameter_arrays;
+  if (sparse) {
+    problem_options.evaluation_callback = &copy_to_parameter_arrays;
+  } else {
+    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    problem_options.disable_all_safety_checks = true;
+  }
   ceres::Problem problem(problem_options);
   std::vector<ceres::ResidualBlockId> ids(m);
   std::unique_ptr<SharedEvaluation> evaluation_holder;
@@ -323,9 +336,10 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
     evaluation_holder = std::make_unique<SharedEvaluation>(fun, jac, n, m);
     evaluation_holder->set_serial(num_threads == 1);
     seed(xp, m * n);
+    component_costs.reset(new ComponentCost[m]);
     for (int i = 0; i < m; ++i) {
-      ids[i] = problem.AddResidualBlock(
-          new ComponentCost(evaluation_holder.get(), i, n), loss_function.get(), xp);
+      component_costs[i].Bind(evaluation_holder.get(), i, n);
+      ids[i] = problem.AddResidualBlock(&component_costs[i], loss_function.get(), xp);
     }
     for (int j = 0; j < n; ++j) {
       if (std::isfinite(lo[j])) problem.SetParameterLowerBound(xp, j, lo[j]);
@@ -441,13 +455,22 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   if (evaluation.failed() && !interrupted) evaluation.Rethrow();
 
   std::vector<double> weights(m, 1.0), scales(m, 0.0);
+  // The block states come in the problem's order, which is ids' when every
+  // block is robust; a map only if that does not hold.
   std::unordered_map<ceres::ResidualBlockId, int> index;
-  for (int i = 0; i < m; ++i) index[ids[i]] = i;
-  for (const ceres_asker::RobustBlockState& b : summary.robust_blocks) {
-    auto it = index.find(b.residual_block_id);
-    if (it == index.end()) continue;
-    weights[it->second] = b.weight;
-    scales[it->second] = b.scale;
+  for (size_t k = 0; k < summary.robust_blocks.size(); ++k) {
+    const ceres_asker::RobustBlockState& b = summary.robust_blocks[k];
+    int i = k < ids.size() && ids[k] == b.residual_block_id ? static_cast<int>(k) : -1;
+    if (i < 0) {
+      if (index.empty()) {
+        for (int j = 0; j < m; ++j) index[ids[j]] = j;
+      }
+      auto it = index.find(b.residual_block_id);
+      if (it == index.end()) continue;
+      i = it->second;
+    }
+    weights[i] = b.weight;
+    scales[i] = b.scale;
   }
   if (loss_function != nullptr && summary.robust_blocks.empty()) {
     // Baselines that report no block states (plain Ceres): ρ'(f_i²).
