@@ -89,6 +89,42 @@ TEST(InitialScales, BlocksWithinTheWidenedKernelKeepInitialScale) {
   EXPECT_DOUBLE_EQ(summary.iterations[0].h, 25.0);
 }
 
+// A kernel whose weight dips to 0 on [3.5, 3.8) and is 1 elsewhere below
+// 10 (not monotone): the loop closure's 50² / 26² = 3.70 at s0 = 5 is in
+// the dip. The weight's level argument found once for the kernel (about
+// 10) gives no σ above σ0 with the floor's weight, so the block falls back
+// to a bisection of its own, which ends at the dip's lower edge.
+class DipLoss final : public ceres::LossFunction {
+ public:
+  void Evaluate(double z, double rho[3]) const override {
+    const bool in_dip = (z >= 3.5 && z < 3.8) || z >= 10.0;
+    rho[0] = z;  // only the weight matters to the start
+    rho[1] = in_dip ? 0.0 : 1.0;
+    rho[2] = 0.0;
+  }
+};
+
+TEST(InitialScales, AKernelWhoseWeightIsNotMonotoneGetsABisectionOfItsOwn) {
+  DipLoss dip;
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  double x0 = 0.0, x5 = 50.0;
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<Edge, 1, 1, 1>(new Edge(0.0, 1.0)), &dip, &x0,
+      &x5);
+  problem.SetParameterBlockConstant(&x0);
+  Options options;
+  options.solver_options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 1;
+  Summary summary;
+  Solve(options, &problem, &summary);
+  ASSERT_FALSE(summary.iterations.empty()) << summary.message;
+  EXPECT_EQ(summary.num_raised_initial_scales, 1);
+  const double sigma = 50.0 / std::sqrt(3.5);  // 50² / σ² = 3.5
+  EXPECT_NEAR(summary.iterations[0].h, sigma - 1.0, 1e-9 * sigma);
+}
+
 TEST(InitialScales, FloorOutsideItsRangeIsRefused) {
   for (double bad : {-0.1, 1.0, std::nan("")}) {
     Options options;
