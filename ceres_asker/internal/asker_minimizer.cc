@@ -279,7 +279,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     const double fraction = options_.initial_weight_floor;
     if (fraction <= 0.0) return;
     const ceres::LossFunction* last_loss = nullptr;
-    double target = 0.0, z_star = 0.0;
+    double target = 0.0;
+    double z_star = -1.0;  // searched for when a block of last_loss needs it
     for (int k = 0; k < data_.num_robust(); ++k) {
       const int i = data_.robust_blocks()[k];
       const ceres::LossFunction& loss = *data_.residual_blocks()[i].loss_function;
@@ -289,7 +290,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         last_loss = &loss;
         loss.Evaluate(0.0, rho);
         target = fraction * rho[1];
-        if (target > 0.0) z_star = LargestArgumentWithWeight(loss, target);
+        z_star = -1.0;
       }
       auto weight = [&](double sigma) {
         loss.Evaluate(r2 / (sigma * sigma), rho);
@@ -297,6 +298,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       };
       double lo = 1.0 + scales_[k] * scales_[k];
       if (!(target > 0.0) || weight(lo) >= target) continue;
+      // (Not before: with a loss object per block, most of them never raised,
+      // a search per object would cost more than it saves.)
+      if (z_star < 0.0) z_star = LargestArgumentWithWeight(loss, target);
       double sigma = std::min(1e150, std::max(lo, std::sqrt(r2 / z_star)));
       // r²/σ² may round to just above z*: a few ulps more σ.
       for (int nudge = 0; nudge < 4 && weight(sigma) < target; ++nudge) {
