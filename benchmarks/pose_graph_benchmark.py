@@ -209,6 +209,12 @@ def edge_mask_from_g2o(path):
     return mask
 
 
+def command_line(root):
+    """This run's command as the page shows it (the script's path relative to root)."""
+    return "python3 " + " ".join(os.path.relpath(a, root) if a == __file__ else a
+                                 for a in sys.argv)
+
+
 def median(values):
     values = [v for v in values if v is not None and not math.isnan(v)]
     return statistics.median(values) if values else float("nan")
@@ -292,8 +298,7 @@ def linear_solver_study(args, runner, root):
     by_key = dict(zip(jobs, results))
 
     out = [STUDY_BEGIN, ""]
-    cmd = "python3 " + " ".join(os.path.relpath(a, root) if a == __file__ else a
-                                for a in sys.argv)
+    cmd = command_line(root)
     out.append(f"- command: `{cmd}`")
     out.append(f"- machine: {cpu_model()}, `nproc` = {os.cpu_count()}, shared with other jobs; "
                f"threads per run: {args.num_threads}; runs at once: {args.jobs}; "
@@ -461,8 +466,7 @@ def timing_study(args, runner, root):
                           f"{fmt(t / r['gtsam_time'])}", flush=True)
 
     out = [TIMING_BEGIN, ""]
-    cmd = "python3 " + " ".join(os.path.relpath(a, root) if a == __file__ else a
-                                for a in sys.argv)
+    cmd = command_line(root)
     out.append(f"- command: `{cmd}`")
     out.append(f"- machine: {cpu_model()}, `nproc` = {os.cpu_count()}; threads per run: "
                f"{args.num_threads}; linear solver: {args.linear_solver}; limits: "
@@ -703,8 +707,7 @@ def main():
 
     # ---- the page ------------------------------------------------------------
     out = []
-    cmd = "python3 " + " ".join(os.path.relpath(a, root) if a == __file__ else a
-                                for a in sys.argv)
+    cmd = command_line(root)
     out.append(BEGIN)
     out.append("")
     out.append(f"- command: `{cmd}`")

@@ -11,18 +11,12 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
-double Weight(const ceres::LossFunction& loss, double z) {
-  double rho[3];
-  loss.Evaluate(z, rho);
-  return rho[1];
-}
-
 // The result has at least the target weight, and a little further out the
 // weight is below it: the largest such argument, to ~1e-15.
 void ExpectTight(const ceres::LossFunction& loss, double target, double expected) {
   const double z = LargestArgumentWithWeight(loss, target);
-  EXPECT_GE(Weight(loss, z), target);
-  EXPECT_LT(Weight(loss, z * (1.0 + 1e-13)), target);
+  EXPECT_GE(KernelWeight(loss, z), target);
+  EXPECT_LT(KernelWeight(loss, z * (1.0 + 1e-13)), target);
   EXPECT_NEAR(z, expected, 1e-12 * expected);
 }
 

@@ -3,20 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ceres_asker/internal/weight_threshold.h"
 #include "ceres_asker/smooth_truncated_loss.h"
 
 namespace ceres_asker {
 namespace internal {
-namespace {
-
-double Derivative(const ceres::LossFunction& loss, double s) {
-  double rho[3];
-  loss.Evaluate(s, rho);
-  return rho[1];
-}
-
-}  // namespace
-
 Lifting LiftLoss(const ceres::LossFunction& loss, double w) {
   Lifting out;
   const double u = w * w;
@@ -41,13 +32,13 @@ Lifting LiftLoss(const ceres::LossFunction& loss, double w) {
   }
   // Bracket s_u: ρ′(lo) > u ≥ ρ′(hi).
   double lo = 0.0, hi = 1.0;
-  while (Derivative(loss, hi) > u && hi < 1e300) {
+  while (KernelWeight(loss, hi) > u && hi < 1e300) {
     lo = hi;
     hi *= 4.0;
   }
   for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; ++k) {
     const double mid = 0.5 * (lo + hi);
-    (Derivative(loss, mid) > u ? lo : hi) = mid;
+    (KernelWeight(loss, mid) > u ? lo : hi) = mid;
   }
   const double s = 0.5 * (lo + hi);
   double rho[3];

@@ -4,11 +4,7 @@ namespace ceres_asker {
 namespace internal {
 
 double LargestArgumentWithWeight(const ceres::LossFunction& loss, double target) {
-  double rho[3];
-  auto weight = [&](double z) {
-    loss.Evaluate(z, rho);
-    return rho[1];
-  };
+  auto weight = [&](double z) { return KernelWeight(loss, z); };
   // A bracket [lo, hi = 2 lo] with weight(lo) ≥ target > weight(hi).
   double lo = 1.0;
   if (weight(lo) >= target) {

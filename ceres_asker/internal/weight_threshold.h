@@ -10,6 +10,13 @@
 namespace ceres_asker {
 namespace internal {
 
+// The kernel's weight ρ'(z) at z = ‖r‖².
+inline double KernelWeight(const ceres::LossFunction& loss, double z) {
+  double rho[3];
+  loss.Evaluate(z, rho);
+  return rho[1];
+}
+
 // For a kernel whose weight ρ'(z) does not increase with z ≥ 0 (every
 // robust loss in Ceres and this library), a z > 0 with ρ'(z) ≥ target,
 // within a relative 2⁻⁶⁰ of the largest such z, found by bracketing in
