@@ -202,10 +202,13 @@ class _Sparsity:
         return np.ascontiguousarray(J[self.rows, self.cols])
 
     def finite_differences(self, fun: Callable[[np.ndarray], np.ndarray],
-                           lb: np.ndarray, ub: np.ndarray,
+                           scheme: str, lb: np.ndarray, ub: np.ndarray,
                            rel_step: Optional[float]):
-        """2-point differences, one call of fun per group of columns that
-        share no row (greedy colouring), SciPy's steps."""
+        """SciPy's schemes and steps ('2-point', '3-point', 'cs'; as
+        _finite_difference_jacobian takes them column by column), on groups
+        of columns that share no row (greedy colouring): one call of fun per
+        group, two for '3-point'. A row depends on one column of a group at
+        most, so each column of it may take its own kind of difference."""
         C, m = self._csc, self.m
         color = np.empty(self.n, dtype=np.int64)
         used: list = []  # per colour, the rows its columns touch
@@ -222,12 +225,20 @@ class _Sparsity:
         slot_color = color[self.cols]
         by_color = [np.flatnonzero(slot_color == c) for c in range(len(used))]
         columns = [np.flatnonzero(color == c) for c in range(len(used))]
-        step = _EPS ** 0.5 if rel_step is None else rel_step
+        if rel_step is None:
+            rel_step = {"2-point": _EPS ** 0.5, "3-point": _EPS ** (1 / 3),
+                        "cs": _EPS ** 0.5}[scheme]
 
         def jac(x: np.ndarray, f0: np.ndarray) -> np.ndarray:
-            h = step * np.where(x >= 0, 1.0, -1.0) * np.maximum(1.0, np.abs(x))
+            h = rel_step * np.where(x >= 0, 1.0, -1.0) * np.maximum(1.0, np.abs(x))
             out = np.empty(self.nnz)
             for cols, slots in zip(columns, by_color):
+                rows, slot_cols = self.rows[slots], self.cols[slots]
+                if scheme == "cs":
+                    xc = x.astype(complex)
+                    xc[cols] += 1j * h[cols]
+                    out[slots] = np.asarray(fun(xc)).imag[rows] / h[slot_cols]
+                    continue
                 hj = h[cols]
                 flip = (x[cols] + hj > ub[cols]) | (x[cols] + hj < lb[cols])
                 hj = np.where(flip, -hj, hj)
@@ -235,8 +246,24 @@ class _Sparsity:
                 xs[cols] = x[cols] + hj
                 dx = np.zeros(self.n)
                 dx[cols] = xs[cols] - x[cols]
-                df = np.asarray(fun(xs), dtype=float) - f0
-                out[slots] = df[self.rows[slots]] / dx[self.cols[slots]]
+                fp = np.asarray(fun(xs), dtype=float)
+                if scheme == "2-point":
+                    out[slots] = (fp - f0)[rows] / dx[slot_cols]
+                    continue
+                # Central where x − h is inside the bounds, else one-sided of
+                # second order through x + 2h; both in one call.
+                xm = x[cols] - hj
+                central = np.zeros(self.n, dtype=bool)
+                central[cols] = (xm >= lb[cols]) & (xm <= ub[cols])
+                xq = x.copy()
+                xq[cols] = np.where(central[cols], xm, x[cols] + 2 * hj)
+                fq = np.asarray(fun(xq), dtype=float)
+                span = dx.copy()
+                span[cols] = np.where(central[cols], xs[cols] - xq[cols], dx[cols])
+                c = central[slot_cols]
+                fp_s, fq_s, f0_s, span_s = fp[rows], fq[rows], f0[rows], span[slot_cols]
+                out[slots] = np.where(c, (fp_s - fq_s) / span_s,
+                                      (-3 * f0_s + 4 * fp_s - fq_s) / (2 * span_s))
             return out
 
         return jac
@@ -337,8 +364,9 @@ def least_squares(
         problem is then built sparse: columns with the same rows form one
         Ceres parameter block, each residual depends on the blocks its row
         touches, the normal equations are factored by CHOLMOD
-        (SPARSE_NORMAL_CHOLESKY). Finite differences ('2-point' only) take
-        one call of fun per group of columns that share no row. Without it,
+        (SPARSE_NORMAL_CHOLESKY). Finite differences (any of jac's schemes)
+        take one call of fun per group of columns that share no row (two for
+        '3-point'). Without it,
         a jac that returns a scipy.sparse matrix at x0 gives its pattern.
 
     Returns
@@ -463,11 +491,9 @@ def least_squares(
                                  f"expected {(m, n)}, actual {J.shape}.")
             return np.ascontiguousarray(J)
     elif sparsity is not None:
-        if jac not in (None, "2-point"):
-            raise ValueError("With `jac_sparsity`, finite differences are "
-                             "'2-point' only.")
         fd_fun = lambda x: np.asarray(fun(x, *args, **kwargs))  # noqa: E731
-        jac_wrapped = sparsity.finite_differences(fd_fun, lb, ub, diff_step)
+        jac_wrapped = sparsity.finite_differences(
+            fd_fun, "2-point" if jac is None else jac, lb, ub, diff_step)
     else:
         fd_fun = lambda x: np.asarray(fun(x, *args, **kwargs))  # noqa: E731
         jac_wrapped = _finite_difference_jacobian(

@@ -83,5 +83,58 @@ def test_entries_off_the_pattern_are_refused():
         least_squares(fun, x0, jac=lambda x: off.tocsr(), jac_sparsity=J != 0)
     with pytest.raises(ValueError, match=r"jac_sparsity.*shape"):
         least_squares(fun, x0, jac_sparsity=J[:, :5])
-    with pytest.raises(ValueError, match="'2-point' only"):
-        least_squares(fun, x0, jac="3-point", jac_sparsity=J)
+    with pytest.raises(ValueError, match="`jac` must be"):
+        least_squares(fun, x0, jac="4-point", jac_sparsity=J)
+
+
+def nonlinear_chain(n=40, seed=2):
+    """A banded, nonlinear residual that also takes complex x ('cs')."""
+    rng = np.random.default_rng(seed)
+    obs = rng.normal(0, 1, n)
+    d = rng.normal(0, 0.5, n - 1)
+    fun = lambda x: np.r_[x + 0.1 * x ** 2 - obs, np.sin(np.diff(x)) - d]  # noqa: E731
+    D = scipy.sparse.diags([-np.ones(n - 1), np.ones(n - 1)], [0, 1], shape=(n - 1, n))
+    return fun, scipy.sparse.vstack([scipy.sparse.eye(n), D]).tocsr(), obs.copy()
+
+
+@pytest.mark.parametrize("scheme", ["2-point", "3-point", "cs"])
+def test_grouped_differences_equal_the_column_by_column_ones(scheme):
+    # The pattern's groups (here 2 calls of fun, or 4 for '3-point') give
+    # the dense scheme's values, bounds included: x_0 sits on its upper bound
+    # (the forward step flips) and x_1 within a step of its lower one (the
+    # 3-point step is one-sided there).
+    from ceres_asker._least_squares import _Sparsity, _finite_difference_jacobian
+    fun, J, x = nonlinear_chain()
+    lb, ub = np.full(x.size, -np.inf), np.full(x.size, np.inf)
+    ub[0] = x[0]
+    lb[1] = x[1] - 1e-7
+    pattern = _Sparsity(J != 0, *J.shape)
+    calls = []
+
+    def counted(z):
+        calls.append(1)
+        return fun(z)
+    f0 = fun(x)
+    grouped = pattern.finite_differences(counted, scheme, lb, ub, None)(x, f0)
+    dense = _finite_difference_jacobian(fun, scheme, lb, ub, None)(x, f0)
+    np.testing.assert_allclose(grouped, pattern.values(dense), rtol=1e-12, atol=1e-12)
+    assert len(calls) == (4 if scheme == "3-point" else 2)
+    # and against the analytic Jacobian, to each scheme's accuracy
+    exact = pattern.values(scipy.sparse.vstack([
+        scipy.sparse.diags(1 + 0.2 * x),
+        scipy.sparse.diags(np.cos(np.diff(x))) @ (J[x.size:])]).tocsr())
+    tol = {"2-point": 1e-6, "3-point": 1e-9, "cs": 1e-14}[scheme]
+    np.testing.assert_allclose(grouped, exact, atol=tol)
+
+
+@pytest.mark.parametrize("scheme", ["3-point", "cs"])
+def test_jac_sparsity_with_each_scheme_gives_the_analytic_result(scheme):
+    fun, J, x0 = nonlinear_chain()
+    kw = dict(loss="cauchy", f_scale=0.2, method="irls")
+    n = x0.size
+    analytic = least_squares(fun, x0, jac=lambda x: scipy.sparse.vstack([
+        scipy.sparse.diags(1 + 0.2 * x),
+        scipy.sparse.diags(np.cos(np.diff(x))) @ J[n:]]).tocsr(), **kw)
+    pattern = least_squares(fun, x0, jac=scheme, jac_sparsity=J != 0, **kw)
+    np.testing.assert_allclose(pattern.x, analytic.x, atol=1e-7)
+    assert pattern.cost == pytest.approx(analytic.cost, rel=1e-10)
