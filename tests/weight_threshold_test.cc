@@ -2,6 +2,8 @@
 #include "ceres_asker/internal/weight_threshold.h"
 
 #include <cmath>
+#include <memory>
+#include <vector>
 
 #include "ceres/loss_function.h"
 #include "ceres_asker/smooth_truncated_loss.h"
@@ -11,27 +13,44 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
-// The result has at least the target weight, and a little further out the
-// weight is below it: the largest such argument, to ~1e-15.
-void ExpectTight(const ceres::LossFunction& loss, double target, double expected) {
-  const double z = LargestArgumentWithWeight(loss, target);
-  EXPECT_GE(KernelWeight(loss, z), target);
-  EXPECT_LT(KernelWeight(loss, z * (1.0 + 1e-13)), target);
-  EXPECT_NEAR(z, expected, 1e-12 * expected);
-}
+// One kernel, one weight level and the argument its closed form gives.
+struct Case {
+  std::shared_ptr<const ceres::LossFunction> loss;
+  double target;
+  double expected;
+};
 
-TEST(LargestArgumentWithWeight, CauchyHuberAndTheSmoothTruncatedKernel) {
+std::vector<Case> ClosedFormCases() {
+  std::vector<Case> cases;
   for (double a : {1e-4, 0.25, 1.0, 30.0}) {
-    SCOPED_TRACE(a);
     // Cauchy: ρ'(z) = 1 / (1 + z/a²) = w at z = a² (1/w − 1).
     for (double w : {0.5, 0.25, 0.9}) {
-      ExpectTight(ceres::CauchyLoss(a), w, a * a * (1.0 / w - 1.0));
+      cases.push_back({std::make_shared<ceres::CauchyLoss>(a), w, a * a * (1.0 / w - 1.0)});
     }
     // Huber: ρ'(z) = a / √z beyond a², = w at z = a²/w².
-    ExpectTight(ceres::HuberLoss(a), 0.5, 4.0 * a * a);
+    cases.push_back({std::make_shared<ceres::HuberLoss>(a), 0.5, 4.0 * a * a});
     // The smooth truncated kernel (τ = a): ρ'(z) = 1 − z/τ² below τ², = w
     // at z = τ² (1 − w).
-    for (double w : {0.5, 0.01}) ExpectTight(SmoothTruncatedLoss(a), w, a * a * (1.0 - w));
+    for (double w : {0.5, 0.01}) {
+      cases.push_back({std::make_shared<SmoothTruncatedLoss>(a), w, a * a * (1.0 - w)});
+    }
+  }
+  return cases;
+}
+
+// The result has at least the target weight, a little further out the
+// weight is below it (the largest such argument, to ~1e-13), and it is the
+// closed form's.
+TEST(LargestArgumentWithWeight, CauchyHuberAndTheSmoothTruncatedKernel) {
+  const std::vector<Case> cases = ClosedFormCases();
+  ASSERT_EQ(cases.size(), 24u);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    SCOPED_TRACE(k);
+    const double z = LargestArgumentWithWeight(*c.loss, c.target);
+    EXPECT_GE(KernelWeight(*c.loss, z), c.target);
+    EXPECT_LT(KernelWeight(*c.loss, z * (1.0 + 1e-13)), c.target);
+    EXPECT_NEAR(z, c.expected, 1e-12 * c.expected);
   }
 }
 
