@@ -88,6 +88,24 @@ def dataset_file(name, data_dir):
     return None if name.startswith("synthetic_") else os.path.join(data_dir, name + ".g2o")
 
 
+def read_keyed_jsonl(path):
+    """{key: result} of a file of {"key", "result"} lines (empty if absent)."""
+    out = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                entry = json.loads(line)
+                out[entry["key"]] = entry["result"]
+    return out
+
+
+def run_limits(args):
+    """The flags every solver run of the benchmark carries."""
+    return [f"--num_threads={args.num_threads}", f"--linear_solver={args.linear_solver}",
+            f"--max_num_iterations={args.max_num_iterations}",
+            f"--max_solver_time_in_seconds={args.max_time}"]
+
+
 class Runner:
     def __init__(self, args):
         self.args = args
@@ -98,12 +116,7 @@ class Runner:
         os.makedirs(self.work, exist_ok=True)
         self.cache_path = os.path.join(self.work, "results.jsonl")
         self.lock = threading.Lock()
-        self.cache = {}
-        if os.path.exists(self.cache_path):
-            with open(self.cache_path) as f:
-                for line in f:
-                    entry = json.loads(line)
-                    self.cache[entry["key"]] = entry["result"]
+        self.cache = read_keyed_jsonl(self.cache_path)
 
     def _store(self, key, result):
         with self.lock:
@@ -117,16 +130,21 @@ class Runner:
             return self.cache[key]
         if self.args.cached_only:
             return {"error": "not run", "not_run": True}
-        cmd = [self.solver] + flags
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        result = self.fresh_run(flags)
+        if "error" in result:
+            print("  failed:", " ".join([self.solver] + flags), result["error"], file=sys.stderr)
+        self._store(key, result)
+        return result
+
+    def fresh_run(self, flags):
+        """One call of the solver, not cached: its RESULT line, or {"error": ...}."""
+        proc = subprocess.run([self.solver] + flags, capture_output=True, text=True)
         result = None
         for line in proc.stdout.splitlines():
             if line.startswith("RESULT "):
                 result = json.loads(line[len("RESULT "):])
         if result is None:
             result = {"error": (proc.stderr or proc.stdout).strip()[-500:]}
-            print("  failed:", " ".join(cmd), result["error"], file=sys.stderr)
-        self._store(key, result)
         return result
 
 
@@ -393,22 +411,14 @@ def timing_study(args, runner, root):
     models = args.models.split(",")
     seeds = [int(x) for x in args.seeds.split(",")]
     path = os.path.join(runner.work, "timing.jsonl")
-    done = {}
-    if os.path.exists(path):
-        with open(path) as f:
-            for line in f:
-                entry = json.loads(line)
-                done[entry["key"]] = entry["result"]
-    common = [f"--num_threads={args.num_threads}", f"--linear_solver={args.linear_solver}",
-              f"--max_num_iterations={args.max_num_iterations}",
-              f"--max_solver_time_in_seconds={args.max_time}"]
+    done = read_keyed_jsonl(path)
+    common = run_limits(args)
 
     def fresh(flags):
-        proc = subprocess.run([runner.solver] + flags, capture_output=True, text=True)
-        for line in proc.stdout.splitlines():
-            if line.startswith("RESULT "):
-                return json.loads(line[len("RESULT "):])
-        raise RuntimeError((proc.stderr or proc.stdout).strip()[-500:])
+        result = runner.fresh_run(flags)
+        if "error" in result:
+            raise RuntimeError(result["error"])
+        return result
 
     rows = []
     for spec in args.datasets.split(","):
@@ -606,9 +616,7 @@ def main():
     models = args.models.split(",")
     seeds = [int(x) for x in args.seeds.split(",")]
     gtsam_seeds = [int(x) for x in args.gtsam_seeds.split(",")] if args.gtsam_seeds else None
-    common = [f"--num_threads={args.num_threads}", f"--linear_solver={args.linear_solver}",
-              f"--max_num_iterations={args.max_num_iterations}",
-              f"--max_solver_time_in_seconds={args.max_time}"]
+    common = run_limits(args)
     if args.linear_solver == "cgnr":
         common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}"]
     if args.threshold_rule != "chi2_99":

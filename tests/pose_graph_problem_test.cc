@@ -191,7 +191,6 @@ TEST(PoseGraphProblem, LoopClosuresAreRobustAtTheChiSquareThreshold) {
   }
 }
 
-
 // The problem of a generated 200-pose graph of that dimension under the
 // rule: its τ is `expected`, and every loop closure (and nothing else) has a
 // SmoothTruncatedLoss with that τ.

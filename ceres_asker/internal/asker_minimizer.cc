@@ -285,17 +285,12 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       const int i = data_.robust_blocks()[k];
       const ceres::LossFunction& loss = *data_.residual_blocks()[i].loss_function;
       const double r2 = data_.squared_norm(i);
-      double rho[3];
       if (&loss != last_loss) {
         last_loss = &loss;
-        loss.Evaluate(0.0, rho);
-        target = fraction * rho[1];
+        target = fraction * KernelWeight(loss, 0.0);
         z_star = -1.0;
       }
-      auto weight = [&](double sigma) {
-        loss.Evaluate(r2 / (sigma * sigma), rho);
-        return rho[1];
-      };
+      auto weight = [&](double sigma) { return KernelWeight(loss, r2 / (sigma * sigma)); };
       double lo = 1.0 + scales_[k] * scales_[k];
       if (!(target > 0.0) || weight(lo) >= target) continue;
       // (Not before: with a loss object per block, most of them never raised,
