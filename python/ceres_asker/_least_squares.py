@@ -14,6 +14,8 @@ LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan", "smooth_truncated")
 METHODS = ("asker", "irls", "gnc", "moo", "mhq", "ceres")
 _SCIPY_METHODS = ("trf", "dogbox", "lm")
 _EPS = np.finfo(float).eps
+# SciPy's default relative steps per finite-difference scheme.
+_REL_STEP = {"2-point": _EPS ** 0.5, "3-point": _EPS ** (1 / 3), "cs": _EPS ** 0.5}
 
 # SciPy's status codes (scipy.optimize.least_squares), plus -2 for a stop by
 # the callback or Ctrl-C as in SciPy.
@@ -94,8 +96,7 @@ def _finite_difference_jacobian(fun: Callable[[np.ndarray], np.ndarray],
     rel_step = √ε ('2-point'), ε^(1/3) ('3-point'), ε ('cs', complex step).
     A forward step that leaves the bounds is taken backwards."""
     if rel_step is None:
-        rel_step = {"2-point": _EPS ** 0.5, "3-point": _EPS ** (1 / 3),
-                    "cs": _EPS ** 0.5}[scheme]
+        rel_step = _REL_STEP[scheme]
 
     def jac(x: np.ndarray, f0: np.ndarray) -> np.ndarray:
         n, m = x.size, f0.size
@@ -226,8 +227,7 @@ class _Sparsity:
         by_color = [np.flatnonzero(slot_color == c) for c in range(len(used))]
         columns = [np.flatnonzero(color == c) for c in range(len(used))]
         if rel_step is None:
-            rel_step = {"2-point": _EPS ** 0.5, "3-point": _EPS ** (1 / 3),
-                        "cs": _EPS ** 0.5}[scheme]
+            rel_step = _REL_STEP[scheme]
 
         def jac(x: np.ndarray, f0: np.ndarray) -> np.ndarray:
             h = rel_step * np.where(x >= 0, 1.0, -1.0) * np.maximum(1.0, np.abs(x))
