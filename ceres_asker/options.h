@@ -175,6 +175,16 @@ struct Options {
   double lambda_decrease = 10.0;
   double lambda_increase = 10.0;
 
+  /// λ ← λ / final_lambda_decrease after a kept step once the graduation
+  /// has ended (every s_i is 0 and the step is damped IRLS on Ψ), instead
+  /// of lambda_decrease. Ceres' own Levenberg–Marquardt never lowers μ by
+  /// more than 3 after a successful step (its radius grows by at most 3,
+  /// Nielsen's rule). With 10, the final phase can alternate between a kept
+  /// step at some λ and a refused one at λ/10 for many iterations (M3500
+  /// with 10 % outliers: λ cycling 1e-3/1e-4, Ψ falling 0.05 per kept
+  /// step; docs/POSE_GRAPH.md).
+  double final_lambda_decrease = 10.0;
+
   /// Extra damping of the scale block, eq. 26: H_h = 2(1 + λ_h) I.
   /// λ_h ← lambda_h_decrease · λ_h after an accepted step, reset otherwise.
   double initial_lambda_h = 2.0;

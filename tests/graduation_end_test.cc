@@ -18,7 +18,8 @@ using testing_util::MeanResidual;
 // A robust 1-D mean with 40 % outliers, run for max_iterations with
 // final_irls_iterations = 4 (and by default no final_scale_halvings) and
 // every iteration kept in the summary.
-Summary RunMean(int max_iterations, int final_scale_halvings = 0) {
+Summary RunMean(int max_iterations, int final_scale_halvings = 0,
+                void (*tweak)(Options*) = nullptr) {
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.3);
   SmoothTruncatedLoss loss(1.0);
@@ -40,6 +41,7 @@ Summary RunMean(int max_iterations, int final_scale_halvings = 0) {
   options.graduation_stationary_tolerance = 0.0;
   options.function_tolerance = 0.0;
   options.solver_options.linear_solver_type = ceres::DENSE_QR;
+  if (tweak != nullptr) tweak(&options);
   Summary summary;
   Solve(options, &problem, &summary);
   EXPECT_TRUE(summary.IsSolutionUsable()) << summary.message;
@@ -92,6 +94,32 @@ TEST(GraduationEnd, FinalScaleHalvingsQuarterHBeforeTheFinalIterations) {
   const Summary plain = RunMean(30, 0);
   EXPECT_EQ(plain.graduation_end_iteration, 26);
   EXPECT_NE(plain.iterations[24].h, plain.iterations[23].h / 16.0);
+}
+
+// Options::final_lambda_decrease: after a kept step λ falls by
+// lambda_decrease while graduating and by final_lambda_decrease once s = 0
+// (here 2 and 3, with a floor low enough that neither phase reaches it).
+// The record's λ is the one its step was computed with, so a kept step at t
+// predicts t + 1's λ exactly.
+TEST(GraduationEnd, FinalLambdaDecreaseActsOnlyAfterTheGraduation) {
+  const Summary summary = RunMean(30, 0, [](Options* o) {
+    o->lambda_decrease = 2.0;
+    o->final_lambda_decrease = 3.0;
+    o->min_lambda = 1e-14;
+  });
+  const std::vector<IterationRecord>& it = summary.iterations;
+  ASSERT_EQ(summary.graduation_end_iteration, 26);
+  int checked_graduating = 0, checked_final = 0;
+  for (size_t t = 1; t + 1 < it.size(); ++t) {
+    if (it[t].step_kind != StepKind::kCooperative || !it[t].step_is_accepted) continue;
+    // Iterations after graduation_end_iteration are taken at s = 0.
+    const bool final_phase = static_cast<int>(t) > summary.graduation_end_iteration;
+    SCOPED_TRACE(t);
+    EXPECT_DOUBLE_EQ(it[t + 1].lambda, it[t].lambda / (final_phase ? 3.0 : 2.0));
+    ++(final_phase ? checked_final : checked_graduating);
+  }
+  EXPECT_GE(checked_graduating, 20);
+  EXPECT_GE(checked_final, 3);
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ TEST(Options, ReferencePresetUsesTheAuthorsConventions) {
   EXPECT_EQ(options.final_irls_iterations, 0);
   EXPECT_EQ(options.final_scale_halvings, 0);
   EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
+  EXPECT_EQ(options.final_lambda_decrease, options.lambda_decrease);
 }
 
 TEST(Options, PaperPresetIsThePaperAsWritten) {
@@ -51,6 +52,7 @@ TEST(Options, PaperPresetIsThePaperAsWritten) {
   EXPECT_EQ(options.final_irls_iterations, 0);
   EXPECT_EQ(options.final_scale_halvings, 0);
   EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
+  EXPECT_EQ(options.final_lambda_decrease, options.lambda_decrease);
 }
 
 struct InvalidCase {
@@ -84,6 +86,7 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{"min_lambda", [](Options* o) { o->min_lambda = 7; }, "7"},
         InvalidCase{"lambda_decrease", [](Options* o) { o->lambda_decrease = 0.5; }, "0.5"},
         InvalidCase{"lambda_increase", [](Options* o) { o->lambda_increase = 1; }, "= 1"},
+        InvalidCase{"final_lambda_decrease", [](Options* o) { o->final_lambda_decrease = 0.9; }, "0.9"},
         InvalidCase{"initial_lambda_h", [](Options* o) { o->initial_lambda_h = -1; }, "-1"},
         InvalidCase{"lambda_h_decrease", [](Options* o) { o->lambda_h_decrease = 2; }, "2"},
         InvalidCase{"final_irls_iterations", [](Options* o) { o->final_irls_iterations = -2; }, "-2"},

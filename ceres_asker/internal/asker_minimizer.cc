@@ -485,7 +485,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
         if (damping_dominated) {
           lambda_floor = std::max(lambda_floor / options_.lambda_decrease, lowest_lambda_floor);
         }
-        lambda = std::max(lambda / options_.lambda_decrease, lambda_floor);
+        lambda = std::max(lambda / (graduating ? options_.lambda_decrease
+                                               : options_.final_lambda_decrease),
+                          lambda_floor);
         lambda_h *= options_.lambda_h_decrease;
         const double previous_cost = current_cost_;
         KeepTrial();  // current_cost_ is now the trial's Ψ

@@ -75,6 +75,7 @@ Options::Options() = default;
 Options Options::Paper() {
   Options options;
   options.initial_lambda = 0.5;
+  options.final_lambda_decrease = options.lambda_decrease;
   options.half_h_in_step = false;
   options.final_irls_iterations = 0;
   options.final_scale_halvings = 0;
@@ -86,6 +87,7 @@ Options Options::Paper() {
 Options Options::Reference() {
   Options options;
   options.initial_lambda = 0.1;
+  options.final_lambda_decrease = options.lambda_decrease;
   options.half_h_in_step = true;
   options.final_irls_iterations = 0;
   options.final_scale_halvings = 0;
@@ -117,6 +119,8 @@ bool Options::IsValid(std::string* error) const {
           lambda_decrease, ">= 1");
   v.Check(Finite(lambda_increase) && lambda_increase > 1.0, "lambda_increase",
           lambda_increase, "> 1");
+  v.Check(Finite(final_lambda_decrease) && final_lambda_decrease >= 1.0,
+          "final_lambda_decrease", final_lambda_decrease, ">= 1");
   v.Check(Finite(initial_lambda_h) && initial_lambda_h >= 0.0,
           "initial_lambda_h", initial_lambda_h, "finite and >= 0");
   v.Check(Finite(lambda_h_decrease) && lambda_h_decrease > 0.0 &&

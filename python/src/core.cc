@@ -193,6 +193,7 @@ void ApplyOptions(const py::dict& extra, ceres_asker::Options* o) {
       {"min_lambda", &O::min_lambda},
       {"lambda_decrease", &O::lambda_decrease},
       {"lambda_increase", &O::lambda_increase},
+      {"final_lambda_decrease", &O::final_lambda_decrease},
       {"initial_lambda_h", &O::initial_lambda_h},
       {"lambda_h_decrease", &O::lambda_h_decrease},
       {"graduation_stationary_tolerance", &O::graduation_stationary_tolerance},
