@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
   std::printf("%s", result.report.c_str());
   size_t flagged = 0;
   for (bool b : result.is_flagged) flagged += b;
-  std::printf("method %s: initial cost %.6g, final cost %.6g, %d iterations, solve_seconds=%.3f, "
+  std::printf("method %s: initial cost %.10g, final cost %.10g, %d iterations, solve_seconds=%.3f, "
               "%zu of %zu observations flagged (residual >= %g px)\n%s\n",
               options.method.c_str(), result.initial_cost, result.final_cost,
               result.num_iterations, result.seconds, flagged, result.is_flagged.size(),
