@@ -6,6 +6,9 @@
 # PART: city (45 city scenes, seeds 10-12), bal (the three BAL files),
 # colmap (the two shared COLMAP models at 10/30/50 % outliers) or pose
 # (132 pose-graph runs, ASKER only). Each LABEL's results go to OUT_DIR/LABEL.
+# PART timing: 22 of the pose-graph runs again, the builds alternating
+# (A B A B per run), wall times into OUT_DIR/timing.txt (run pose first:
+# it writes the references this reads).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 part=$1
@@ -16,6 +19,33 @@ for size in 31843x4.1x650 36455x3.22x1736 63551x3.52x1630; do
   for o in 10 20 30 40 50; do scenes+="${scenes:+,}${size}x$o"; done
 done
 colmap_data=../shared/data/colmap
+g2o_data=../shared/data/g2o
+if [ "$part" = timing ]; then
+  runs=""
+  for d in synthetic_2d synthetic_3d intel MITb FR079; do
+    for f in 0.3 0.7; do for m in uniform plausible; do runs+=" $d:$f:$m"; done; done
+  done
+  runs+=" M3500:0.1:uniform M3500:0.1:plausible"
+  for run in $runs; do
+    IFS=: read -r d f m <<< "$run"
+    input=$d
+    [ -f "$g2o_data/$d.g2o" ] && input=$g2o_data/$d.g2o
+    line="$d $f $m"
+    for round in 1 2; do
+      for spec in "$@"; do
+        build=${spec#*=}
+        t=$("$build/examples/pose_graph/pose_graph_solver" --input="$input" --method=asker \
+              --outlier_fraction=$f --outlier_model=$m --seed=1 \
+              --reference="$build/pose_graph_benchmark/$d.reference.csv" --num_threads=1 \
+              --max_num_iterations=100 --max_solver_time_in_seconds=30 |
+            sed -n 's/^RESULT //p' | python3 -c 'import json,sys; print(json.load(sys.stdin)["time"])')
+        line+=" ${spec%%=*}=$t"
+      done
+    done
+    echo "$line" | tee -a "$out/timing.txt"
+  done
+  exit 0
+fi
 for spec in "$@"; do
   label=${spec%%=*}
   build=${spec#*=}

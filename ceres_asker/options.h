@@ -176,14 +176,19 @@ struct Options {
   double lambda_increase = 10.0;
 
   /// λ ← λ / final_lambda_decrease after a kept step once the graduation
-  /// has ended (every s_i is 0 and the step is damped IRLS on Ψ), instead
-  /// of lambda_decrease. Ceres' own Levenberg–Marquardt never lowers μ by
-  /// more than 3 after a successful step (its radius grows by at most 3,
-  /// Nielsen's rule). With 10, the final phase can alternate between a kept
-  /// step at some λ and a refused one at λ/10 for many iterations (M3500
-  /// with 10 % outliers: λ cycling 1e-3/1e-4, Ψ falling 0.05 per kept
-  /// step; docs/POSE_GRAPH.md).
-  double final_lambda_decrease = 10.0;
+  /// has ended (every s_i is 0 and the step is damped IRLS on Ψ; from the
+  /// start if no block is robust), instead of lambda_decrease. Ceres' own
+  /// Levenberg–Marquardt never lowers μ by more than 3 after a successful
+  /// step (its radius grows by at most 3, Nielsen's rule). With 10, the
+  /// final phase alternated between a kept step at some λ and a refused one
+  /// at λ/10 for many iterations (M3500 with 10 % outliers: λ cycling
+  /// 1e-3/1e-4, Ψ falling 0.05 per kept step; docs/POSE_GRAPH.md). The
+  /// default 3 is the pre-registered study's pick (docs/DEFAULT_STUDY.md):
+  /// 70 of 132 pose-graph runs succeed against 67 with 10 (none lost), and
+  /// the 45 city scenes, three BAL files and six COLMAP cases end at the
+  /// same Ψ to every printed digit (their final phases sit at the λ floor).
+  /// Paper() and Reference() use lambda_decrease.
+  double final_lambda_decrease = 3.0;
 
   /// Extra damping of the scale block, eq. 26: H_h = 2(1 + λ_h) I.
   /// λ_h ← lambda_h_decrease · λ_h after an accepted step, reset otherwise.

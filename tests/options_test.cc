@@ -25,6 +25,7 @@ TEST(Options, DefaultsAreValidWithThePaperConstantsAndTheMeasuredFormulation) {
   EXPECT_EQ(options.initial_lambda, 0.1);
   EXPECT_EQ(options.initial_lambda_h, 2.0);
   EXPECT_EQ(options.lambda_h_decrease, 0.9);
+  EXPECT_EQ(options.final_lambda_decrease, 3.0);
   EXPECT_EQ(options.restoration_grid_size, 21);
   EXPECT_TRUE(options.half_h_in_step);
   EXPECT_EQ(options.final_irls_iterations, 10);
