@@ -98,6 +98,7 @@ def bundle_adjust(
     initial_lambda: Optional[float] = ...,
     relative_damping_floor: float = ...,
     verbose: bool = ...,
+    callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
 ) -> Bunch: ...
 def synthetic_bal_scene(
     num_cameras: int = ...,
@@ -131,6 +132,7 @@ def colmap_bundle_adjust(
     fix_gauge: bool = ...,
     verbose: bool = ...,
     filter_outliers: bool = ...,
+    callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
 ) -> Bunch: ...
 def synthetic_colmap_model(num_points: int = ..., pixel_noise: float = ...,
                            seed: int = ...) -> Bunch: ...
@@ -163,6 +165,7 @@ def optimize_pose_graph(
     eta: float = ...,
     dynamic_sparsity: bool = ...,
     threshold_rule: str = ...,
+    callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
 ) -> Bunch: ...
 def synthetic_pose_graph(
     dimension: int = ...,

@@ -4,12 +4,12 @@ synthetic_bal_scene (over the C++ examples/bal and examples/ba_runner)."""
 from __future__ import annotations
 
 import os
-from typing import Any, Optional, Tuple
+from typing import Any, Callable, Optional, Tuple
 
 import numpy as np
 
 from . import _core
-from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_choice, check_name,
+from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_callback, check_choice, check_name,
                      check_nonnegative_int, check_positive, check_positive_int,
                      check_readable_file, check_writable_dir, finish,
                      float_array, index_array, make_summary)
@@ -86,7 +86,8 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
                   final_irls_iterations: Optional[int] = None,
                   initial_lambda: Optional[float] = None,
                   relative_damping_floor: float = 1e-8,
-                  verbose: bool = False) -> Bunch:
+                  verbose: bool = False,
+                  callback: Optional[Callable[[dict], Any]] = None) -> Bunch:
     """Robust bundle adjustment of a BAL-style scene with ASKER or a baseline.
 
     The problem, losses and solver set-up are those of the C++
@@ -144,6 +145,14 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         Options::relative_damping_floor (1e-8; 0: exactly lambda * I).
     verbose : bool
         Print one line per iteration (the C++ solver's, to stdout).
+    callback : callable ``callback(info: dict) -> bool`` or None
+        Called at the start (iteration 0) and after every iteration with
+        ``iteration`` and ``cost`` (and,
+        from ceres_asker's methods, ``best_cost``, ``f``, ``h`` and
+        ``step_kind``; from plain Ceres ``step_is_successful``). Returning
+        True or raising StopIteration stops the solve with the best iterate
+        (the result's ``stopped_by_callback`` is True); any other exception
+        stops it and reaches the caller.
 
     Returns
     -------
@@ -155,7 +164,7 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         kernel exactly weight > 0; one test for every loss, so masks
         compare); ``cost``, ``initial_cost`` (½ Σ ρ(‖r_k‖²));
         ``inlier_fraction``, ``initial_inlier_fraction``; ``time``;
-        ``success``, ``message``; ``summary`` (a Summary: brief_report(),
+        ``success``, ``message``, ``stopped_by_callback``; ``summary`` (a Summary: brief_report(),
         full_report(), trace).
 
     Raises
@@ -204,7 +213,8 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         step_linear_solver=step_linear_solver,
         final_irls_iterations=-1 if final_irls_iterations is None else final_irls_iterations,
         initial_lambda=-1.0 if initial_lambda is None else initial_lambda,
-        relative_damping_floor=float(relative_damping_floor), progress=bool(verbose))
+        relative_damping_floor=float(relative_damping_floor), progress=bool(verbose),
+        callback=check_callback(callback))
     return _ba_result(raw)
 
 
@@ -225,7 +235,8 @@ def _ba_result(raw: dict) -> Bunch:
                    inlier_fraction=raw["inlier_fraction"],
                    initial_inlier_fraction=raw["initial_inlier_fraction"],
                    time=raw["time"], success=bool(summary.get("usable")),
-                   message=summary.get("message", ""), summary=summary)
+                   message=summary.get("message", ""), summary=summary,
+                   stopped_by_callback=raw["stopped_by_callback"])
     return finish(raw, result, "bundle_adjust")
 
 

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import errno
 import os
-from typing import Any, Optional, Tuple
+from typing import Any, Callable, Optional, Tuple
 
 import numpy as np
 
 from . import _core
-from ._types import Bunch, check_positive_int, finish, make_summary
+from ._types import Bunch, check_callback, check_positive_int, finish, make_summary
 
 #: images.points2D_point3D_id of a 2-d point without a 3-d point (2^64 - 1,
 #: what images.bin stores; images.txt writes -1).
@@ -109,7 +109,8 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
                          refine_extra_params: bool = True,
                          refine_extrinsics: bool = True, fix_gauge: bool = True,
                          verbose: bool = False,
-                         filter_outliers: bool = False) -> Bunch:
+                         filter_outliers: bool = False,
+                         callback: Optional[Callable[[dict], Any]] = None) -> Bunch:
     """Robust bundle adjustment of a COLMAP model, as the C++ colmap_adjuster
     runs it (examples/colmap/adjuster.h, RunAdjustment): one reprojection
     residual per observation with COLMAP's camera models, COLMAP's defaults
@@ -147,6 +148,14 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
         3-d point) and then every point left with fewer than two
         (colmap::FilterObservations). The per-observation arrays stay those
         of the adjusted model before the removal.
+    callback : callable ``callback(info: dict) -> bool`` or None
+        Called at the start (iteration 0) and after every iteration with
+        ``iteration`` and ``cost`` (and,
+        from ceres_asker's methods, ``best_cost``, ``f``, ``h`` and
+        ``step_kind``; from plain Ceres ``step_is_successful``). Returning
+        True or raising StopIteration stops the solve with the best iterate
+        (the result's ``stopped_by_callback`` is True); any other exception
+        stops it and reaches the caller.
 
     Returns
     -------
@@ -161,7 +170,7 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
         compare), ``inliers`` (its negation), ``observation_image_id``,
         ``observation_point2D_idx``, ``observation_point3D_id``; ``cost``,
         ``initial_cost`` (the method's own ½ Σ ρ(‖r_k‖²)), ``num_iterations``,
-        ``termination`` ("CONVERGENCE: message"), ``time``, ``success``,
+        ``termination`` ("CONVERGENCE: message"), ``time``, ``success``, ``stopped_by_callback``,
         ``message``, ``summary`` (brief_report(), full_report(), trace);
         ``num_observations_removed``, ``num_points_removed`` (0 unless
         filter_outliers).
@@ -203,7 +212,8 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
         -1.0 if initial_scale is None else float(initial_scale), int(num_threads),
         bool(refine_focal_length), bool(refine_principal_point),
         bool(refine_extra_params), bool(refine_extrinsics), bool(fix_gauge),
-        bool(verbose), False, filter_outliers=bool(filter_outliers))
+        bool(verbose), False, filter_outliers=bool(filter_outliers),
+        callback=check_callback(callback))
     return _adjustment(raw)
 
 
@@ -221,7 +231,8 @@ def _adjustment(raw: dict) -> Bunch:
                    num_observations_removed=raw["num_observations_removed"],
                    num_points_removed=raw["num_points_removed"],
                    success=bool(summary.get("usable")),
-                   message=summary.get("message", ""), summary=summary)
+                   message=summary.get("message", ""), summary=summary,
+                   stopped_by_callback=raw["stopped_by_callback"])
     return finish(raw, result, "colmap_bundle_adjust")
 
 

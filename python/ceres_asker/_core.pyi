@@ -49,7 +49,8 @@ def bundle_adjust(cameras: Any, points: Any, camera_index: Any, point_index: Any
                   preconditioner: str = ..., step_linear_solver: str = ...,
                   final_irls_iterations: int = ..., initial_lambda: float = ...,
                   relative_damping_floor: float = ...,
-                  progress: bool = ...) -> Dict[str, Any]: ...
+                  progress: bool = ...,
+                  callback: Any = ...) -> Dict[str, Any]: ...
 def synthetic_bal_scene(num_cameras: int, num_points: int,
                         observation_probability: float, pixel_noise: float,
                         outlier_fraction: float, outlier_magnitude: float,
@@ -69,7 +70,8 @@ def colmap_bundle_adjust(model: Dict[str, Any], method: str, tau: float,
                          refine_extra_params: bool, refine_extrinsics: bool,
                          fix_gauge: bool, progress: bool,
                          reference: bool,
-                         filter_outliers: bool = ...) -> Dict[str, Any]: ...
+                         filter_outliers: bool = ...,
+                         callback: Any = ...) -> Dict[str, Any]: ...
 def corrupt_colmap_model(model: Dict[str, Any], outlier_fraction: float,
                          outlier_magnitude: float, min_outlier_offset: float,
                          rotation_perturbation: float,
@@ -85,7 +87,8 @@ def optimize_pose_graph(graph: Dict[str, Any], initial: Any, method: str,
                         preconditioner: str = ..., step_linear_solver: str = ...,
                         max_linear_solver_iterations: int = ..., eta: float = ...,
                         dynamic_sparsity: bool = ...,
-                        threshold_rule: str = ...) -> Dict[str, Any]: ...
+                        threshold_rule: str = ...,
+                        callback: Any = ...) -> Dict[str, Any]: ...
 def synthetic_pose_graph(dimension: int, num_poses: int, seed: int,
                          outlier_fraction: float, outlier_model: str,
                          outlier_seed: int) -> Tuple[Dict[str, Any], Any]: ...

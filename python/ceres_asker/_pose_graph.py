@@ -4,12 +4,12 @@ optimize_pose_graph, synthetic_pose_graph (over the C++ examples/pose_graph)."""
 from __future__ import annotations
 
 import os
-from typing import Any, Optional, Tuple, Union
+from typing import Any, Callable, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _core
-from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_choice, check_name,
+from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_callback, check_choice, check_name,
                      check_positive_int, check_readable_file,
                      check_writable_dir, finish, make_summary)
 
@@ -66,7 +66,8 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
                         step_linear_solver: str = "native",
                         max_linear_solver_iterations: int = 500,
                         eta: float = 0.1, dynamic_sparsity: bool = False,
-                        threshold_rule: str = "chi2_99") -> Bunch:
+                        threshold_rule: str = "chi2_99",
+                        callback: Optional[Callable[[dict], Any]] = None) -> Bunch:
     """Robust pose-graph optimisation, as the C++ pose_graph_solver runs it
     (examples/pose_graph/runner.h): pose 0 (and every FIX pose) held,
     whitened residuals, the smooth truncated kernel at τ = √χ²_dof(0.99) on
@@ -110,6 +111,14 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         (the 99 % quantile in the smooth truncated kernel's convex part), or
         2 chi2_dof(0.99) (its cap tau^2/4 equals truncated least squares'
         chi2/2; docs/POSE_GRAPH.md measures all three).
+    callback : callable ``callback(info: dict) -> bool`` or None
+        Called at the start (iteration 0) and after every iteration with
+        ``iteration`` and ``cost`` (and,
+        from ceres_asker's methods, ``best_cost``, ``f``, ``h`` and
+        ``step_kind``; from plain Ceres ``step_is_successful``). Returning
+        True or raising StopIteration stops the solve with the best iterate
+        (the result's ``stopped_by_callback`` is True); any other exception
+        stops it and reaches the caller.
 
     Returns
     -------
@@ -119,7 +128,7 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         methods, ‖r‖ < tau for the Ceres ones; odometry always, unless
         robust_edges='all'), ``residual_norms`` (whitened ‖r_e‖), ``tau``
         (of threshold_rule), ``step_linear_solver_used``,
-        ``cost``, ``initial_cost``, ``time``, ``success``, ``message``,
+        ``cost``, ``initial_cost``, ``time``, ``success``, ``message``, ``stopped_by_callback``,
         ``summary`` (brief_report(), full_report(), trace).
 
     Raises ValueError for a malformed graph or argument; KeyboardInterrupt on
@@ -153,7 +162,7 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         step_linear_solver=step_linear_solver,
         max_linear_solver_iterations=max_linear_solver_iterations,
         eta=float(eta), dynamic_sparsity=bool(dynamic_sparsity),
-        threshold_rule=threshold_rule)
+        threshold_rule=threshold_rule, callback=check_callback(callback))
     return _result(raw)
 
 
@@ -164,7 +173,8 @@ def _result(raw: dict) -> Bunch:
                    step_linear_solver_used=raw["step_linear_solver_used"],
                    cost=raw["cost"], initial_cost=raw["initial_cost"],
                    time=raw["time"], success=bool(summary.get("usable")),
-                   message=summary.get("message", ""), summary=summary)
+                   message=summary.get("message", ""), summary=summary,
+                   stopped_by_callback=raw["stopped_by_callback"])
     return finish(raw, result, "optimize_pose_graph")
 
 

@@ -75,6 +75,13 @@ def finish(raw: dict, result: Bunch, what: str) -> Bunch:
     return result
 
 
+def check_callback(callback: Any) -> Any:
+    """None or a callable (the problem families' ``callback=``)."""
+    if callback is not None and not callable(callback):
+        raise ValueError(f"`callback` must be None or callable; got {callback!r}.")
+    return callback
+
+
 def check_choice(name: str, value: Any, choices: Sequence[str]) -> str:
     if not isinstance(value, str) or value not in choices:
         raise ValueError(f"`{name}` must be one of {tuple(choices)}; got {value!r}.")

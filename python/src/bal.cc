@@ -13,6 +13,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -130,7 +131,8 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
                       const std::string& preconditioner,
                       const std::string& step_linear_solver,
                       int final_irls_iterations, double initial_lambda,
-                      double relative_damping_floor, bool progress) {
+                      double relative_damping_floor, bool progress,
+                      py::object callback) {
   bal::BaRunOptions run;
   if (!bal::StringToCameraModel(camera_model, &run.camera_model)) {
     ThrowValueError("`camera_model` must be 'bal' or 'ssba'; got '" +
@@ -167,7 +169,7 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
 
   std::shared_ptr<bal::BalProblem> problem =
       MakeProblem(cameras, points, camera_index, point_index, observations);
-  InterruptCheck check;
+  InterruptCheck check(std::move(callback));
   bal::BaRunResult result;
   bool ok;
   {
@@ -207,6 +209,7 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
   out["time"] = result.seconds;
   out["summary"] = SummaryDict(result.summary);
   out["interrupted"] = check.interrupted();
+  out["stopped_by_callback"] = check.stopped_by_callback();
   return out;
 }
 
@@ -276,7 +279,8 @@ void RegisterBal(py::module_& m) {
         py::arg("reference"), py::arg("preconditioner") = "SCHUR_JACOBI",
         py::arg("step_linear_solver") = "native",
         py::arg("final_irls_iterations") = -1, py::arg("initial_lambda") = -1.0,
-        py::arg("relative_damping_floor") = 1e-8, py::arg("progress") = false);
+        py::arg("relative_damping_floor") = 1e-8, py::arg("progress") = false,
+        py::arg("callback") = py::none());
   m.def("synthetic_bal_scene", &SyntheticScene, py::arg("num_cameras"),
         py::arg("num_points"), py::arg("observation_probability"),
         py::arg("pixel_noise"), py::arg("outlier_fraction"),

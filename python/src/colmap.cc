@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "examples/colmap/adjuster.h"
@@ -323,7 +324,7 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
                       int num_threads, bool refine_focal_length,
                       bool refine_principal_point, bool refine_extra_params,
                       bool refine_extrinsics, bool fix_gauge, bool progress,
-                      bool reference, bool filter_outliers) {
+                      bool reference, bool filter_outliers, py::object callback) {
   colmap::AdjusterOptions options;
   options.method = method;
   options.tau = tau;
@@ -341,7 +342,7 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
   if (!colmap::ValidateAdjusterOptions(options, &error)) ThrowValueError(error);
   colmap::Model model = ModelFromDict(model_dict);
 
-  InterruptCheck check;
+  InterruptCheck check(std::move(callback));
   colmap::AdjusterResult result;
   bool ok;
   {
@@ -387,6 +388,7 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
   out["summary"] = colmap::IsPlainCeresMethod(method) ? SummaryDict(result.ceres_summary)
                                                       : SummaryDict(result.summary);
   out["interrupted"] = check.interrupted();
+  out["stopped_by_callback"] = check.stopped_by_callback();
   return out;
 }
 
@@ -429,7 +431,8 @@ void RegisterColmap(py::module_& m) {
         py::arg("initial_scale"), py::arg("num_threads"), py::arg("refine_focal_length"),
         py::arg("refine_principal_point"), py::arg("refine_extra_params"),
         py::arg("refine_extrinsics"), py::arg("fix_gauge"), py::arg("progress"),
-        py::arg("reference"), py::arg("filter_outliers") = false);
+        py::arg("reference"), py::arg("filter_outliers") = false,
+        py::arg("callback") = py::none());
   m.def("corrupt_colmap_model", &Corrupt, py::arg("model"), py::arg("outlier_fraction"),
         py::arg("outlier_magnitude"), py::arg("min_outlier_offset"),
         py::arg("rotation_perturbation"), py::arg("translation_perturbation"),

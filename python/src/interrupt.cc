@@ -1,5 +1,9 @@
 #include "interrupt.h"
 
+#include <utility>
+
+#include "ceres_asker/summary.h"
+
 namespace ceres_asker_python {
 
 std::unique_ptr<py::error_already_set> PendingSignal() {
@@ -8,19 +12,50 @@ std::unique_ptr<py::error_already_set> PendingSignal() {
   return std::make_unique<py::error_already_set>();
 }
 
-ceres::CallbackReturnType InterruptCheck::Check() {
+template <typename FillInfo>
+ceres::CallbackReturnType InterruptCheck::Check(FillInfo fill_info) {
   if (error_ == nullptr) error_ = PendingSignal();
-  return error_ != nullptr ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  if (error_ != nullptr) return ceres::SOLVER_ABORT;
+  if (stopped_by_callback_) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  if (callback_.is_none()) return ceres::SOLVER_CONTINUE;
+  py::gil_scoped_acquire gil;
+  try {
+    py::dict info;
+    fill_info(&info);
+    if (py::bool_(callback_(info))) {
+      stopped_by_callback_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+  } catch (py::error_already_set& error) {
+    if (error.matches(PyExc_StopIteration)) {
+      stopped_by_callback_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    error_ = std::make_unique<py::error_already_set>(std::move(error));
+    return ceres::SOLVER_ABORT;
+  }
+  return ceres::SOLVER_CONTINUE;
 }
 
 ceres::CallbackReturnType InterruptCheck::operator()(
-    const ceres_asker::IterationRecord&) {
-  return Check();
+    const ceres_asker::IterationRecord& r) {
+  return Check([&r](py::dict* info) {
+    (*info)["iteration"] = r.iteration;
+    (*info)["cost"] = r.cost;
+    (*info)["best_cost"] = r.best_cost;
+    (*info)["f"] = r.f;
+    (*info)["h"] = r.h;
+    (*info)["step_kind"] = ceres_asker::StepKindToString(r.step_kind);
+  });
 }
 
 ceres::CallbackReturnType InterruptCheck::operator()(
-    const ceres::IterationSummary&) {
-  return Check();
+    const ceres::IterationSummary& s) {
+  return Check([&s](py::dict* info) {
+    (*info)["iteration"] = s.iteration;
+    (*info)["cost"] = s.cost;
+    (*info)["step_is_successful"] = s.step_is_successful;
+  });
 }
 
 bool InterruptCheck::interrupted() const {

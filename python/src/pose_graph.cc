@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -310,7 +311,8 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
                            const std::string& step_linear_solver,
                            int max_linear_solver_iterations, double eta,
                            bool dynamic_sparsity,
-                           const std::string& threshold_rule) {
+                           const std::string& threshold_rule,
+                           py::object callback) {
   const pg::PoseGraph graph = GraphFromDict(graph_dict);
   const pg::Trajectory initial = TrajectoryFromArray(
       graph.dimension, initial_array, graph.NumPoses(), "initial");
@@ -352,7 +354,7 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
   options.num_threads = num_threads;
   options.asker_initial_scale = initial_scale;
 
-  InterruptCheck check;
+  InterruptCheck check(std::move(callback));
   pg::RunResult result;
   py::dict summary;
   std::string error;
@@ -384,6 +386,7 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
   out["time"] = result.time_in_seconds;
   out["summary"] = summary;
   out["interrupted"] = check.interrupted();
+  out["stopped_by_callback"] = check.stopped_by_callback();
   return out;
 }
 
@@ -431,7 +434,7 @@ void RegisterPoseGraph(py::module_& m) {
         py::arg("step_linear_solver") = "native",
         py::arg("max_linear_solver_iterations") = 500, py::arg("eta") = 0.1,
         py::arg("dynamic_sparsity") = false,
-        py::arg("threshold_rule") = "chi2_99");
+        py::arg("threshold_rule") = "chi2_99", py::arg("callback") = py::none());
   m.def("synthetic_pose_graph", &SyntheticGraph, py::arg("dimension"),
         py::arg("num_poses"), py::arg("seed"), py::arg("outlier_fraction"),
         py::arg("outlier_model"), py::arg("outlier_seed"));
