@@ -53,6 +53,11 @@ def least_squares(
     num_threads: int = ...,
     options: Optional[Mapping[str, Any]] = ...,
     jac_sparsity: Any = ...,
+    max_nfev: Optional[int] = ...,
+    x_scale: Any = ...,
+    tr_solver: Optional[str] = ...,
+    tr_options: Optional[Mapping[str, Any]] = ...,
+    workers: Any = ...,
 ) -> OptimizeResult: ...
 
 # --- problem families (_types.py, _bal.py, _colmap.py, _pose_graph.py) ---

@@ -290,6 +290,11 @@ def least_squares(
     num_threads: int = 1,
     options: Optional[Mapping[str, Any]] = None,
     jac_sparsity: Any = None,
+    max_nfev: Optional[int] = None,
+    x_scale: Any = None,
+    tr_solver: Optional[str] = None,
+    tr_options: Optional[Mapping[str, Any]] = None,
+    workers: Any = None,
 ) -> OptimizeResult:
     """Minimise ½ Σ f_scale² ρ((f_i(x) / f_scale)²) over x, robustly.
 
@@ -368,6 +373,24 @@ def least_squares(
         take one call of fun per group of columns that share no row (two for
         '3-point'). Without it,
         a jac that returns a scipy.sparse matrix at x0 gives its pattern.
+    max_nfev : int > 0 or None
+        SciPy's limit on the calls of fun, the first one at x0 included and
+        the finite differences' not: the solve stops (status 0, the best
+        iterate) before an iteration that would exceed it. None: no limit
+        but max_iterations (SciPy's default is 100 n).
+    x_scale : None, float or array_like (n,) > 0
+        SciPy's characteristic scale of each variable: the problem is solved
+        in xs = x / x_scale, so λ's damping (λ·I in xs) is shaped by it, as
+        SciPy's trust region is. None or 1: no scaling. 'jac' (SciPy's
+        iterative scaling from the Jacobian's columns) is not supported.
+    tr_solver, tr_options
+        SciPy's choice of trust-region subproblem solver: accepted for
+        compatibility (None, 'exact', 'lsmr'; tr_options empty), with no
+        effect: ceres_asker solves its damped normal equations itself
+        (dense, or CHOLMOD with jac_sparsity).
+    workers
+        SciPy's map-like for parallel finite differences: only None (fun
+        is called serially, under the GIL).
 
     Returns
     -------
@@ -430,6 +453,16 @@ def least_squares(
     if isinstance(num_threads, bool) or not isinstance(num_threads, (int, np.integer)) \
             or num_threads < 1:
         raise ValueError(f"`num_threads` must be a positive integer; got {num_threads!r}.")
+    if max_nfev is not None:
+        max_nfev = check_positive_int("max_nfev", max_nfev)
+    if tr_solver not in (None, "exact", "lsmr"):
+        raise ValueError(f"`tr_solver` must be None, 'exact' or 'lsmr'; got {tr_solver!r}.")
+    if tr_options:
+        raise ValueError("`tr_options` (SciPy's lsmr settings) must be empty: "
+                         "ceres_asker solves its steps without lsmr.")
+    if workers is not None:
+        raise ValueError("`workers` is not supported: ceres_asker calls fun "
+                         "serially (under the GIL); pass workers=None.")
 
     if np.iscomplexobj(x0):
         raise ValueError("`x0` must be real.")
@@ -446,6 +479,7 @@ def least_squares(
         raise ValueError(f"`x0` must be finite; x0[{bad}] = {x0[bad]}.")
     n = x0.size
 
+    scale = _prepare_x_scale(x_scale, n)
     lb, ub = _prepare_bounds(bounds, n)
     if lb.shape != x0.shape or ub.shape != x0.shape:
         raise ValueError("Inconsistent shapes between bounds and `x0`.")
@@ -455,7 +489,10 @@ def least_squares(
     if np.any(x0 < lb) or np.any(x0 > ub):
         raise ValueError("Initial guess is outside of provided bounds")
 
+    num_calls = [0]  # of fun_wrapped, for max_nfev
+
     def fun_wrapped(x: np.ndarray) -> np.ndarray:
+        num_calls[0] += 1
         f = np.atleast_1d(np.asarray(fun(x, *args, **kwargs), dtype=float))
         if f.ndim != 1:
             raise ValueError("`fun` must return at most 1-d array_like. "
@@ -502,18 +539,72 @@ def least_squares(
     if J0 is not None:
         j0 = sparsity.values(J0) if sparsity is not None else _dense_jacobian(J0, m, n)
 
+    # max_nfev: after each iteration (one call of fun each), stop if the
+    # next one would exceed it; the user's callback runs first.
+    nfev_exhausted = [False]
+    solve_callback = callback
+    if max_nfev is not None:
+        def solve_callback(info: Dict[str, Any]) -> Any:
+            if callback is not None and callback(info):
+                return True
+            if num_calls[0] + 1 > max_nfev:
+                nfev_exhausted[0] = True
+                return True
+            return False
+
+    solve_fun, solve_jac, solve_x0, solve_lb, solve_ub = \
+        fun_wrapped, jac_wrapped, x0, lb, ub
+    if scale is not None:
+        # xs = x / x_scale: the solver sees the scaled problem; fun and jac
+        # (and their finite differences) are evaluated at x = x_scale * xs.
+        solve_x0, solve_lb, solve_ub = x0 / scale, lb / scale, ub / scale
+        solve_fun = lambda xs: fun_wrapped(xs * scale)  # noqa: E731
+        column_scale = scale if sparsity is None else scale[sparsity.cols]
+        solve_jac = lambda xs, f: jac_wrapped(xs * scale, f) * column_scale  # noqa: E731
+        if j0 is not None:
+            j0 = j0 * column_scale
+
     nan = float("nan")
     raw = _core.solve(
-        fun_wrapped, jac_wrapped, x0, f0, lb, ub, loss, f_scale, method,
+        solve_fun, solve_jac, solve_x0, f0, solve_lb, solve_ub, loss, f_scale, method,
         int(max_iterations), 1e9 if max_time is None else float(max_time),
         nan if ftol is None else float(ftol), nan if xtol is None else float(xtol),
         nan if gtol is None else float(gtol), int(verbose), int(num_threads),
-        dict(options), callback,
+        dict(options), solve_callback,
         None if sparsity is None else sparsity.arrays(), j0)
+    if scale is not None:
+        raw["x"] = raw["x"] * scale
     # The initial evaluation was fun's first call (and jac's, if callable).
     raw["nfev"] += 1
     raw["njev"] += J0 is not None
-    return _make_result(raw, method, loss, f_scale, fun_wrapped)
+    result = _make_result(raw, method, loss, f_scale, fun_wrapped)
+    if nfev_exhausted[0] and result.status == -2:
+        result.status = 0
+        result.success = False
+        result.message = ("The maximum number of function evaluations is exceeded "
+                          f"(max_nfev = {max_nfev}); the best iterate is returned.")
+    return result
+
+
+def _prepare_x_scale(x_scale: Any, n: int) -> Optional[np.ndarray]:
+    """None if there is nothing to scale, else the (n,) positive scales."""
+    if x_scale is None:
+        return None
+    if isinstance(x_scale, str):
+        raise ValueError("`x_scale` must be None, a positive number or an array of "
+                         f"them; got {x_scale!r} ('jac', SciPy's iterative scaling, "
+                         "is not supported).")
+    try:
+        scale = np.asarray(x_scale, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"`x_scale` must be positive numbers; got {x_scale!r}.") from None
+    if scale.ndim > 1 or (scale.ndim == 1 and scale.size != n):
+        raise ValueError(f"`x_scale` must be a number or have shape ({n},); "
+                         f"its shape is {scale.shape}.")
+    if not np.all(np.isfinite(scale)) or not np.all(scale > 0):
+        raise ValueError(f"`x_scale` must be positive and finite; got {x_scale!r}.")
+    scale = np.broadcast_to(scale, (n,)).copy()
+    return None if np.all(scale == 1.0) else scale
 
 
 def _dense_jacobian(J: Any, m: int, n: int) -> np.ndarray:

@@ -1,0 +1,143 @@
+"""SciPy's remaining least_squares arguments: max_nfev (a limit on the calls
+of fun), x_scale (the problem solved in x / x_scale), and tr_solver,
+tr_options, workers (accepted where they change nothing, refused with a
+message where they would)."""
+import numpy as np
+import pytest
+
+import ceres_asker
+from robust_problems import line_problem
+
+
+def counted(fun):
+    calls = [0]
+
+    def f(x):
+        calls[0] += 1
+        return fun(x)
+    return f, calls
+
+
+@pytest.mark.parametrize("method,max_nfev", [
+    ("asker", 1), ("asker", 2), ("asker", 4), ("asker", 12),
+    ("irls", 1), ("irls", 2), ("irls", 4), ("ceres", 1), ("ceres", 2), ("ceres", 4)])
+def test_max_nfev_bounds_the_calls_of_fun(method, max_nfev):
+    fun, jac, start, _ = line_problem(1, 0.3, n=200)
+    full = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated",
+                                     method=method)
+    assert full.nfev > max_nfev  # the limit is below what the solve takes
+    f, calls = counted(fun)
+    r = ceres_asker.least_squares(f, start, jac=jac, loss="smooth_truncated",
+                                  method=method, max_nfev=max_nfev)
+    assert calls[0] <= max_nfev
+    assert r.nfev == calls[0]
+    assert r.status == 0 and not r.success
+    assert "max_nfev" in r.message
+    if max_nfev == 1:
+        np.testing.assert_array_equal(r.x, start)  # no iteration was taken
+    # The best iterate: its cost is the least the trace saw.
+    assert r.cost == pytest.approx(np.min(r.trace.best_cost), rel=1e-12)
+    assert r.cost <= r.initial_cost
+
+
+def test_max_nfev_above_the_need_changes_nothing():
+    fun, jac, start, _ = line_problem(1, 0.3, n=200)
+    full = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated")
+    r = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated",
+                                  max_nfev=full.nfev + 5)
+    np.testing.assert_array_equal(r.x, full.x)
+    assert (r.status, r.nfev, r.message) == (full.status, full.nfev, full.message)
+
+
+def test_max_nfev_with_finite_differences_counts_only_the_residual_calls():
+    fun, _, start, _ = line_problem(1, 0.3, n=200)
+    f, calls = counted(fun)
+    r = ceres_asker.least_squares(f, start, loss="smooth_truncated", max_nfev=6)
+    assert r.status == 0
+    assert r.nfev <= 6
+    assert calls[0] > r.nfev  # the '2-point' differences call fun too
+
+
+def test_max_nfev_and_the_users_callback_both_stop():
+    fun, jac, start, _ = line_problem(1, 0.3, n=200)
+    r = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated",
+                                  max_nfev=50, callback=lambda info: info["iteration"] >= 3)
+    assert r.status == -2 and r.nit == 3  # the callback first
+
+
+# The line problem in u is well scaled; f(x) = fun(x / S) is the same
+# problem in x = S u.
+S = np.array([1e3, 1e-2])
+
+
+@pytest.mark.parametrize("method", ["asker", "irls"])
+def test_x_scale_solves_the_problem_in_the_scaled_variables(method):
+    fun, jac, start, truth = line_problem(2, 0.45, n=300)
+    in_u = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated",
+                                     method=method)
+
+    def f(x):
+        return fun(x / S)
+
+    def fjac(x):
+        return jac(x / S) / S
+    # Badly scaled in x: λ·I damps the two coordinates 1e10 apart.
+    plain = ceres_asker.least_squares(f, start * S, jac=fjac, loss="smooth_truncated",
+                                      method=method)
+    scaled = ceres_asker.least_squares(f, start * S, jac=fjac, loss="smooth_truncated",
+                                       method=method, x_scale=S)
+    # With x_scale the iterates are those of the well-scaled problem.
+    np.testing.assert_allclose(scaled.x / S, in_u.x, rtol=1e-9)
+    assert scaled.nit == in_u.nit
+    np.testing.assert_allclose(scaled.trace.cost, in_u.trace.cost, rtol=1e-9)
+    assert not np.allclose(plain.x / S, in_u.x, rtol=1e-6)
+
+
+def test_x_scale_with_finite_differences_bounds_and_sparsity():
+    fun, jac, start, _ = line_problem(2, 0.45, n=300)
+
+    def f(x):
+        return fun(x / S)
+    lb, ub = np.array([-np.inf, 0.0]), np.array([np.inf, 120.0])
+    for kw in ({}, {"jac_sparsity": np.ones((300, 2))}):
+        r = ceres_asker.least_squares(f, start * S, loss="smooth_truncated",
+                                      x_scale=S, bounds=(lb, ub), **kw)
+        assert r.success
+        assert np.all(r.x >= lb) and np.all(r.x <= ub)
+        # The same basin as the well-scaled problem (truth 2, 1): x = S u.
+        np.testing.assert_allclose(r.x / S, [2.0, 1.0], atol=0.05)
+
+
+def test_x_scale_one_is_no_scaling():
+    fun, jac, start, _ = line_problem(2, 0.45, n=300)
+    ref = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated")
+    for one in (1.0, [1.0, 1.0]):
+        r = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated",
+                                      x_scale=one)
+        np.testing.assert_array_equal(r.x, ref.x)
+
+
+@pytest.mark.parametrize("kw,message", [
+    (dict(x_scale="jac"), "'jac'.*not supported"),
+    (dict(x_scale=[1.0, -1.0]), "x_scale.*positive"),
+    (dict(x_scale=[1.0, 2.0, 3.0]), r"x_scale.*shape \(2,\)"),
+    (dict(x_scale=[1.0, np.inf]), "x_scale.*finite"),
+    (dict(max_nfev=0), "max_nfev.*positive integer"),
+    (dict(max_nfev=2.5), "max_nfev.*positive integer"),
+    (dict(tr_solver="cg"), "tr_solver"),
+    (dict(tr_options={"damp": 1.0}), "tr_options"),
+    (dict(workers=map), "workers"),
+])
+def test_scipy_arguments_we_cannot_honour_are_refused(kw, message):
+    fun, jac, start, _ = line_problem(0, 0.3, n=50)
+    with pytest.raises(ValueError, match=message):
+        ceres_asker.least_squares(fun, start, jac=jac, **kw)
+
+
+def test_tr_solver_and_empty_tr_options_are_accepted_and_change_nothing():
+    fun, jac, start, _ = line_problem(0, 0.3, n=50)
+    ref = ceres_asker.least_squares(fun, start, jac=jac, loss="soft_l1")
+    for kw in (dict(tr_solver="exact"), dict(tr_solver="lsmr", tr_options={}),
+               dict(workers=None)):
+        r = ceres_asker.least_squares(fun, start, jac=jac, loss="soft_l1", **kw)
+        np.testing.assert_array_equal(r.x, ref.x)
