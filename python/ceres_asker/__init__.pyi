@@ -37,7 +37,7 @@ def least_squares(
     x0: Union[float, Sequence[float], np.ndarray],
     jac: Union[str, Callable[..., Any], None] = ...,
     bounds: Any = ...,
-    loss: str = ...,
+    loss: Union[str, Callable[[np.ndarray], Any]] = ...,
     f_scale: float = ...,
     method: str = ...,
     max_iterations: int = ...,

@@ -1,6 +1,6 @@
 # Type stubs of the compiled module ceres_asker._core (python/src/core.cc).
 # Private: use ceres_asker.least_squares.
-from typing import Any, Callable, Dict, Optional, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -15,7 +15,7 @@ def solve(
     f0: npt.NDArray[np.float64],
     lower: npt.NDArray[np.float64],
     upper: npt.NDArray[np.float64],
-    loss: str,
+    loss: Union[str, Callable[[npt.NDArray[np.float64]], Any]],
     f_scale: float,
     method: str,
     max_iterations: int,

@@ -274,7 +274,7 @@ def least_squares(
     x0: Union[float, Sequence[float], np.ndarray],
     jac: Union[str, Callable[..., Any], None] = None,
     bounds: Any = (-np.inf, np.inf),
-    loss: str = "linear",
+    loss: Union[str, Callable[[np.ndarray], Any]] = "linear",
     f_scale: float = 1.0,
     method: str = "asker",
     max_iterations: int = 100,
@@ -322,10 +322,15 @@ def least_squares(
         Otherwise finite differences with SciPy's steps (None = '2-point').
     bounds : 2-tuple of array_like or scipy.optimize.Bounds
         Lower and upper bounds (±inf: none), scalars broadcast.
-    loss : {'linear', 'soft_l1', 'huber', 'cauchy', 'arctan', 'smooth_truncated'}
+    loss : {'linear', 'soft_l1', 'huber', 'cauchy', 'arctan', 'smooth_truncated'} or callable
         SciPy's losses, plus the paper's smooth truncated kernel
         ρ(z) = z − z²/2 for z ≤ 1, ½ beyond (a residual beyond f_scale carries
-        no weight). A callable loss is not supported.
+        no weight). A callable is SciPy's: loss(z) returns the (3, m) array
+        ρ(z), ρ'(z), ρ''(z) at z = (f / f_scale)². It is checked once on the
+        whole vector at x0, as SciPy does; during the solve it is called
+        with one z at a time (each residual is its own Ceres block with its
+        own ASKER scale), so it costs a Python call per residual and kernel
+        evaluation: much slower than a named loss.
     f_scale : float > 0
         The soft inlier/outlier margin, as in SciPy.
     method : {'asker', 'irls', 'gnc', 'moo', 'mhq', 'ceres'}
@@ -428,11 +433,8 @@ def least_squares(
         hint = (" ('trf', 'dogbox' and 'lm' are SciPy's: use "
                 "scipy.optimize.least_squares)" if method in _SCIPY_METHODS else "")
         raise ValueError(f"`method` must be one of {METHODS}{hint}; got {method!r}.")
-    if callable(loss) and not isinstance(loss, str):
-        raise ValueError(f"`loss` must be one of {LOSSES}; a callable loss is "
-                         "not supported.")
-    if loss not in LOSSES:
-        raise ValueError(f"`loss` must be one of {LOSSES}; got {loss!r}.")
+    if not callable(loss) and loss not in LOSSES:
+        raise ValueError(f"`loss` must be one of {LOSSES} or a callable; got {loss!r}.")
     if not (jac is None or callable(jac) or jac in ("2-point", "3-point", "cs")):
         raise ValueError("`jac` must be '2-point', '3-point', 'cs', a callable "
                          "or None.")
@@ -503,6 +505,12 @@ def least_squares(
     if not np.all(np.isfinite(f0)):
         raise ValueError("Residuals are not finite in the initial point.")
     m = f0.size
+    if callable(loss):
+        # As SciPy checks it: once, on the whole vector at x0.
+        rho0 = np.asarray(loss((f0 / f_scale) ** 2))
+        if rho0.shape != (3, m):
+            raise ValueError("The return value of `loss` callable has wrong shape: "
+                             f"expected (3, {m}), got {rho0.shape}.")
 
     sparsity = None
     J0 = None
@@ -586,6 +594,15 @@ def least_squares(
     return result
 
 
+def _robust_cost(f: np.ndarray, loss: Any, f_scale: float) -> Tuple[float, np.ndarray]:
+    """½ Σ c² ρ((f_i / c)²) and the weights max(0, ρ'), for a name or a
+    callable loss (SciPy's convention)."""
+    if not callable(loss):
+        return _core.robust_cost(f, loss, f_scale)
+    rho = np.asarray(loss((np.asarray(f) / f_scale) ** 2), dtype=float)
+    return 0.5 * f_scale ** 2 * float(np.sum(rho[0])), np.maximum(0.0, rho[1])
+
+
 def _prepare_x_scale(x_scale: Any, n: int) -> Optional[np.ndarray]:
     """None if there is nothing to scale, else the (n,) positive scales."""
     if x_scale is None:
@@ -643,7 +660,7 @@ def _make_result(raw: Dict[str, Any], method: str, loss: str, f_scale: float,
         if result.fun is None:
             result.fun = fun_wrapped(result.x.copy())
             result.nfev += 1
-        result.cost, result.weights = _core.robust_cost(result.fun, loss, f_scale)
+        result.cost, result.weights = _robust_cost(result.fun, loss, f_scale)
         error = KeyboardInterrupt(
             f"ceres_asker.least_squares interrupted after {result.nit} "
             "iterations; the best iterate is in this exception's `result`.")

@@ -162,6 +162,59 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
   bool stopped_by_callback_ = false;
 };
 
+/// A Python callable as the loss, in SciPy's convention: loss(z) returns
+/// the (3, k) array ρ(z), ρ'(z), ρ''(z) at the array z = (f / c)², and the
+/// cost is ½ Σ c² ρ(z_i). A ceres::LossFunction is evaluated per residual
+/// block, so each call passes one z (k = 1), with the GIL taken: much
+/// slower than the named losses (docs/PYTHON.md). What the callable raises,
+/// or a wrong shape, is kept by the shared evaluation (the solve stops,
+/// least_squares re-raises it) and ρ is NaN, which the minimiser refuses.
+class PythonLoss final : public ceres::LossFunction {
+ public:
+  PythonLoss(py::object loss, double f_scale)
+      : loss_(std::move(loss)), c2_(f_scale * f_scale) {}
+  // The evaluation that keeps an error; set before the solve.
+  void set_evaluation(SharedEvaluation* evaluation) { evaluation_ = evaluation; }
+
+  void Evaluate(double s, double rho[3]) const override {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    rho[0] = rho[1] = rho[2] = nan;
+    if (evaluation_ != nullptr && evaluation_->failed()) return;
+    py::gil_scoped_acquire gil;
+    try {
+      py::array_t<double> z(1);
+      z.mutable_data()[0] = s / c2_;
+      using Out = py::array_t<double, py::array::c_style | py::array::forcecast>;
+      const Out out = py::cast<Out>(loss_(z));
+      if (out.ndim() != 2 || out.shape(0) != 3 || out.shape(1) != 1) {
+        PyErr_SetString(PyExc_ValueError,
+                        "The return value of `loss` callable has wrong shape: "
+                        "expected (3, m) for z of shape (m,).");
+        throw py::error_already_set();
+      }
+      const double* r = out.data();
+      rho[0] = c2_ * r[0];
+      rho[1] = r[1];
+      rho[2] = r[2] / c2_;
+    } catch (py::error_already_set& error) {
+      Keep(std::move(error));
+    } catch (const std::exception& e) {  // py::cast_error and the like
+      PyErr_SetString(PyExc_ValueError,
+                      (std::string("`loss` callable: ") + e.what()).c_str());
+      Keep(py::error_already_set());
+    }
+  }
+
+ private:
+  void Keep(py::error_already_set&& error) const {
+    if (evaluation_ != nullptr) evaluation_->SetError(std::move(error));
+    // (Without an evaluation, RobustCost's: it checks PyErr itself.)
+  }
+  py::object loss_;
+  const double c2_;
+  SharedEvaluation* evaluation_ = nullptr;
+};
+
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss,
                                               double f_scale) {
   // scipy.optimize.least_squares: cost = ½ Σ c² ρ((f_i / c)²), c = f_scale.
@@ -249,7 +302,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
                                                    py::array::forcecast> lower,
                            py::array_t<double, py::array::c_style |
                                                    py::array::forcecast> upper,
-                           const std::string& loss, double f_scale,
+                           py::object loss, double f_scale,
                            const std::string& method, int max_iterations,
                            double max_time, double ftol, double xtol,
                            double gtol, int verbose, int num_threads,
@@ -296,7 +349,16 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   std::copy(x0.data(), x0.data() + n, x.mutable_data());
   double* xp = x.mutable_data();
 
-  std::unique_ptr<ceres::LossFunction> loss_function = MakeLoss(loss, f_scale);
+  // A name, or a Python callable (SciPy's callable loss).
+  PythonLoss* python_loss = nullptr;
+  std::unique_ptr<ceres::LossFunction> loss_function;
+  if (py::isinstance<py::str>(loss)) {
+    loss_function = MakeLoss(py::cast<std::string>(loss), f_scale);
+  } else {
+    auto owned = std::make_unique<PythonLoss>(loss, f_scale);
+    python_loss = owned.get();
+    loss_function = std::move(owned);
+  }
   CopyToParameterArrays copy_to_parameter_arrays;
   // The dense form's m cost functions in one array, declared before the
   // problem so that they outlive it: one allocation instead of m (a
@@ -427,6 +489,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
     }
   }
   SharedEvaluation& evaluation = *evaluation_holder;
+  if (python_loss != nullptr) python_loss->set_evaluation(&evaluation);
 
   PythonIterationCallback iteration_callback(&evaluation, callback);
   o.callbacks.push_back(&iteration_callback);
@@ -480,6 +543,8 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
       loss_function->Evaluate(f[i] * f[i], rho);
       weights[i] = std::max(0.0, rho[1]);
     }
+    // (A callable loss may raise here too.)
+    if (evaluation.failed() && !interrupted) evaluation.Rethrow();
   }
 
   const size_t k = summary.iterations.size();

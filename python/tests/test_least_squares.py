@@ -200,7 +200,7 @@ def test_options_reach_asker():
     (dict(x0=[1.0 + 1j, 2.0]), "must be real"),
     (dict(x0=[]), "must not be empty"),
     (dict(loss="tukey"), "`loss` must be one of"),
-    (dict(loss=lambda z: z), "callable loss is not supported"),
+    (dict(loss=lambda z: z), "`loss` callable has wrong shape"),
     (dict(method="trf"), "SciPy's"),
     (dict(method="newton"), "`method` must be one of"),
     (dict(jac="4-point"), "`jac` must be"),
