@@ -319,6 +319,67 @@ TEST(ColmapAdjuster, TheInitialWeightFloorReachesAsker) {
   EXPECT_GT(raised[1], 0);
 }
 
+// AdjusterOptions::linear_solver reaches every method: the run reports the
+// solver it was given and ends where the default SPARSE_SCHUR ends (the
+// direct ones to 1e-6 of the cost; ITERATIVE_SCHUR's inexact steps take
+// another path, which after 30 iterations of the trivial loss on 20 %
+// outliers is 0.19 % lower: to 1e-2).
+TEST(ColmapAdjuster, TheLinearSolverReachesEveryMethod) {
+  Model corrupted = SmallModel();
+  CorruptionOptions corrupt;
+  corrupt.outlier_fraction = 0.2;
+  corrupt.point_perturbation = 0.01;
+  std::vector<bool> is_outlier;
+  std::string error;
+  ASSERT_TRUE(CorruptModel(corrupt, &corrupted, &is_outlier, &error)) << error;
+  struct Case {
+    ceres::LinearSolverType solver;
+    ceres::PreconditionerType preconditioner;
+    double tolerance;
+  };
+  const Case cases[] = {{ceres::SPARSE_SCHUR, ceres::SCHUR_JACOBI, 0.0},
+                        {ceres::DENSE_SCHUR, ceres::SCHUR_JACOBI, 1e-6},
+                        {ceres::SPARSE_NORMAL_CHOLESKY, ceres::JACOBI, 1e-6},
+                        {ceres::ITERATIVE_SCHUR, ceres::SCHUR_JACOBI, 1e-2}};
+  for (const std::string method : {"asker", "ceres_trivial"}) {
+    double reference_cost = 0.0;
+    for (const Case& c : cases) {
+      SCOPED_TRACE(method + " " + ceres::LinearSolverTypeToString(c.solver));
+      Model model = corrupted;
+      AdjusterOptions options;
+      options.method = method;
+      options.tau = 2.0;
+      options.max_num_iterations = 30;
+      options.linear_solver = c.solver;
+      options.preconditioner = c.preconditioner;
+      AdjusterResult result;
+      ASSERT_TRUE(RunAdjustment(options, &model, &result, &error)) << error;
+      const ceres::LinearSolverType given = method == "asker"
+                                                ? result.summary.linear_solver_type_given
+                                                : result.ceres_summary.linear_solver_type_given;
+      EXPECT_EQ(given, c.solver);
+      if (c.solver == ceres::SPARSE_SCHUR) reference_cost = result.final_cost;
+      EXPECT_NEAR(result.final_cost, reference_cost, c.tolerance * reference_cost);
+      EXPECT_LT(result.final_cost, result.initial_cost);
+    }
+  }
+}
+
+TEST(ColmapAdjuster, RefusesAPreconditionerItsLinearSolverCannotTake) {
+  AdjusterOptions options;
+  options.linear_solver = ceres::CGNR;
+  options.preconditioner = ceres::SCHUR_JACOBI;  // Ceres CHECK-fails on this pair
+  std::string error;
+  EXPECT_FALSE(ValidateAdjusterOptions(options, &error));
+  EXPECT_NE(error.find("SCHUR_JACOBI"), std::string::npos) << error;
+  EXPECT_NE(error.find("CGNR"), std::string::npos) << error;
+  Model model = SmallModel();
+  AdjusterResult result;
+  EXPECT_FALSE(RunAdjustment(options, &model, &result, &error));
+  options.preconditioner = ceres::JACOBI;
+  EXPECT_TRUE(ValidateAdjusterOptions(options, &error)) << error;
+}
+
 }  // namespace
 }  // namespace colmap
 }  // namespace ceres_asker

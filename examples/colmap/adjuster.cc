@@ -8,16 +8,24 @@
 
 #include "ceres/ceres.h"
 #include "ceres_asker/ceres_asker.h"
+#include "ceres_asker/internal/preconditioner_check.h"
 
 namespace ceres_asker {
 namespace colmap {
 namespace {
 
-// The linear algebra every method shares: Schur elimination of the points.
+bool IsSchur(ceres::LinearSolverType type) {
+  return type == ceres::SPARSE_SCHUR || type == ceres::DENSE_SCHUR ||
+         type == ceres::ITERATIVE_SCHUR;
+}
+
+// The linear algebra every method shares (by default Schur elimination of
+// the points).
 void ConfigureLinearSolver(const AdjusterOptions& options, BundleAdjustmentProblem* ba,
                            ceres::Solver::Options* solver) {
-  solver->linear_solver_type = ceres::SPARSE_SCHUR;
-  solver->linear_solver_ordering = ba->PointsFirstOrdering();
+  solver->linear_solver_type = options.linear_solver;
+  solver->preconditioner_type = options.preconditioner;
+  if (IsSchur(options.linear_solver)) solver->linear_solver_ordering = ba->PointsFirstOrdering();
   solver->num_threads = options.num_threads;
 }
 
@@ -71,6 +79,12 @@ bool ValidateAdjusterOptions(const AdjusterOptions& options, std::string* error)
   }
   if (options.num_threads < 1) {
     *error = "num_threads must be >= 1, got " + std::to_string(options.num_threads);
+    return false;
+  }
+  std::string mismatch;
+  if (!internal::PreconditionerFitsLinearSolver(options.linear_solver, options.preconditioner,
+                                                /*subset_allowed=*/false, &mismatch)) {
+    *error = "preconditioner " + mismatch;
     return false;
   }
   return true;

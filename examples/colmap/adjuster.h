@@ -40,6 +40,13 @@ struct AdjusterOptions {
   // Options::initial_weight_floor; < 0 keeps the library's default (0.5).
   double initial_weight_floor = -1.0;
   int num_threads = 1;
+  // The linear solver of every method's steps. Schur solvers eliminate the
+  // points first (BundleAdjustmentProblem::PointsFirstOrdering); the
+  // preconditioner matters to ITERATIVE_SCHUR and CGNR only, and must be
+  // one they take (ValidateAdjusterOptions checks the pair: Ceres CHECK-
+  // fails on some that its IsValid lets through).
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
+  ceres::PreconditionerType preconditioner = ceres::SCHUR_JACOBI;
   bool progress = false;
   BundleAdjustmentOptions problem;
   // Not owned; called after every iteration (e.g. the Python package's

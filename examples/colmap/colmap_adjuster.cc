@@ -50,6 +50,13 @@ DEFINE_double(initial_scale, -1.0,
 DEFINE_double(initial_weight_floor, -1.0,
               "ASKER's Options::initial_weight_floor (< 0: the library's default).");
 DEFINE_int32(num_threads, 1, "Threads for evaluation and linear algebra.");
+DEFINE_string(linear_solver, "sparse_schur",
+              "Ceres linear solver of every method's steps (sparse_schur, dense_schur, "
+              "iterative_schur, sparse_normal_cholesky, cgnr, ...); Schur solvers eliminate "
+              "the points first.");
+DEFINE_string(preconditioner, "schur_jacobi",
+              "Ceres preconditioner for iterative_schur (identity, jacobi, schur_jacobi, "
+              "cluster_jacobi, cluster_tridiagonal) or cgnr (identity, jacobi).");
 DEFINE_bool(progress, true, "Print one line per iteration.");
 DEFINE_string(inlier_report, "",
               "Per-observation CSV (default: OUTPUT_PATH/inlier_report.csv; 'none' to skip).");
@@ -122,6 +129,12 @@ int main(int argc, char** argv) {
   options.soft_l1_scale = FLAGS_soft_l1_scale;
   options.max_num_iterations = FLAGS_max_num_iterations;
   options.num_threads = FLAGS_num_threads;
+  if (!ceres::StringToLinearSolverType(FLAGS_linear_solver, &options.linear_solver)) {
+    return Fail("--linear_solver: unknown Ceres linear solver '" + FLAGS_linear_solver + "'");
+  }
+  if (!ceres::StringToPreconditionerType(FLAGS_preconditioner, &options.preconditioner)) {
+    return Fail("--preconditioner: unknown Ceres preconditioner '" + FLAGS_preconditioner + "'");
+  }
   options.initial_scale = FLAGS_initial_scale;
   options.initial_weight_floor = FLAGS_initial_weight_floor;
   options.progress = FLAGS_progress;

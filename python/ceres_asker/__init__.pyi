@@ -138,6 +138,8 @@ def colmap_bundle_adjust(
     verbose: bool = ...,
     filter_outliers: bool = ...,
     callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
+    linear_solver: str = ...,
+    preconditioner: Optional[str] = ...,
 ) -> Bunch: ...
 def synthetic_colmap_model(num_points: int = ..., pixel_noise: float = ...,
                            seed: int = ...) -> Bunch: ...

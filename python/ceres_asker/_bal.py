@@ -12,7 +12,7 @@ from . import _core
 from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_callback, check_choice, check_name,
                      check_nonnegative_int, check_positive, check_positive_int,
                      check_readable_file, check_writable_dir, finish,
-                     float_array, index_array, make_summary)
+                     float_array, index_array, make_summary, schur_preconditioner)
 
 BA_METHODS = ("asker", "asker_paper", "asker_reference", "irls", "gnc", "moo",
               "mhq", "ceres")
@@ -209,21 +209,13 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         max_iterations, num_threads, check_name("linear_solver", linear_solver),
         bool(fix_intrinsics), float(function_tolerance), gnc_levels,
         -1.0 if initial_weight_floor is None else float(initial_weight_floor),
-        False, preconditioner=_preconditioner(preconditioner, linear_solver),
+        False, preconditioner=schur_preconditioner(preconditioner, linear_solver),
         step_linear_solver=step_linear_solver,
         final_irls_iterations=-1 if final_irls_iterations is None else final_irls_iterations,
         initial_lambda=-1.0 if initial_lambda is None else initial_lambda,
         relative_damping_floor=float(relative_damping_floor), progress=bool(verbose),
         callback=check_callback(callback))
     return _ba_result(raw)
-
-
-def _preconditioner(preconditioner: Any, linear_solver: Any) -> str:
-    if preconditioner is not None:
-        return check_name("preconditioner", preconditioner)
-    # CGNR takes no Schur preconditioner; Ceres' default for it is JACOBI.
-    cgnr = isinstance(linear_solver, str) and linear_solver.upper() == "CGNR"
-    return "JACOBI" if cgnr else "SCHUR_JACOBI"
 
 
 def _ba_result(raw: dict) -> Bunch:

@@ -11,7 +11,8 @@ from typing import Any, Callable, Optional, Tuple
 import numpy as np
 
 from . import _core
-from ._types import Bunch, check_callback, check_positive_int, finish, make_summary
+from ._types import (Bunch, check_callback, check_name, check_positive_int, finish,
+                     make_summary, schur_preconditioner)
 
 #: images.points2D_point3D_id of a 2-d point without a 3-d point (2^64 - 1,
 #: what images.bin stores; images.txt writes -1).
@@ -110,7 +111,9 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
                          refine_extrinsics: bool = True, fix_gauge: bool = True,
                          verbose: bool = False,
                          filter_outliers: bool = False,
-                         callback: Optional[Callable[[dict], Any]] = None) -> Bunch:
+                         callback: Optional[Callable[[dict], Any]] = None,
+                         linear_solver: str = "SPARSE_SCHUR",
+                         preconditioner: Optional[str] = None) -> Bunch:
     """Robust bundle adjustment of a COLMAP model, as the C++ colmap_adjuster
     runs it (examples/colmap/adjuster.h, RunAdjustment): one reprojection
     residual per observation with COLMAP's camera models, COLMAP's defaults
@@ -156,6 +159,14 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
         True or raising StopIteration stops the solve with the best iterate
         (the result's ``stopped_by_callback`` is True); any other exception
         stops it and reaches the caller.
+    linear_solver : str
+        Ceres' linear solver of every method's steps, case-insensitive:
+        'SPARSE_SCHUR' (the default, the points eliminated first, as for
+        every Schur solver), 'DENSE_SCHUR', 'ITERATIVE_SCHUR',
+        'SPARSE_NORMAL_CHOLESKY', 'CGNR', ...
+    preconditioner : str or None
+        For 'ITERATIVE_SCHUR' and 'CGNR' (None: SCHUR_JACOBI, or JACOBI for
+        CGNR); a pair Ceres cannot run is a ValueError.
 
     Returns
     -------
@@ -213,7 +224,9 @@ def colmap_bundle_adjust(model: Any, method: str = "asker", tau: float = 8.0,
         bool(refine_focal_length), bool(refine_principal_point),
         bool(refine_extra_params), bool(refine_extrinsics), bool(fix_gauge),
         bool(verbose), False, filter_outliers=bool(filter_outliers),
-        callback=check_callback(callback))
+        callback=check_callback(callback),
+        linear_solver=check_name("linear_solver", linear_solver),
+        preconditioner=schur_preconditioner(preconditioner, linear_solver))
     return _adjustment(raw)
 
 

@@ -71,7 +71,8 @@ def colmap_bundle_adjust(model: Dict[str, Any], method: str, tau: float,
                          fix_gauge: bool, progress: bool,
                          reference: bool,
                          filter_outliers: bool = ...,
-                         callback: Any = ...) -> Dict[str, Any]: ...
+                         callback: Any = ..., linear_solver: str = ...,
+                         preconditioner: str = ...) -> Dict[str, Any]: ...
 def corrupt_colmap_model(model: Dict[str, Any], outlier_fraction: float,
                          outlier_magnitude: float, min_outlier_offset: float,
                          rotation_perturbation: float,

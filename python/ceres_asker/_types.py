@@ -112,6 +112,16 @@ def check_name(name: str, value: Any) -> str:
     return value.upper()
 
 
+def schur_preconditioner(preconditioner: Any, linear_solver: Any) -> str:
+    """The preconditioner of a bundle adjustment: the one given, else
+    SCHUR_JACOBI (Ceres' default), or JACOBI for CGNR, which takes no Schur
+    preconditioner."""
+    if preconditioner is not None:
+        return check_name("preconditioner", preconditioner)
+    cgnr = isinstance(linear_solver, str) and linear_solver.upper() == "CGNR"
+    return "JACOBI" if cgnr else "SCHUR_JACOBI"
+
+
 def check_positive(name: str, value: Any) -> float:
     try:
         v = float(value)

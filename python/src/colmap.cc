@@ -324,7 +324,9 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
                       int num_threads, bool refine_focal_length,
                       bool refine_principal_point, bool refine_extra_params,
                       bool refine_extrinsics, bool fix_gauge, bool progress,
-                      bool reference, bool filter_outliers, py::object callback) {
+                      bool reference, bool filter_outliers, py::object callback,
+                      const std::string& linear_solver,
+                      const std::string& preconditioner) {
   colmap::AdjusterOptions options;
   options.method = method;
   options.tau = tau;
@@ -332,6 +334,14 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
   options.max_num_iterations = max_iterations;
   options.initial_scale = initial_scale;
   options.num_threads = num_threads;
+  if (!ceres::StringToLinearSolverType(linear_solver, &options.linear_solver)) {
+    ThrowValueError("`linear_solver` must be a Ceres linear solver type (e.g. "
+                    "'SPARSE_SCHUR', 'ITERATIVE_SCHUR'); got '" + linear_solver + "'");
+  }
+  if (!ceres::StringToPreconditionerType(preconditioner, &options.preconditioner)) {
+    ThrowValueError("`preconditioner` must be a Ceres preconditioner type (e.g. "
+                    "'SCHUR_JACOBI', 'JACOBI'); got '" + preconditioner + "'");
+  }
   options.progress = progress;
   options.problem.refine_focal_length = refine_focal_length;
   options.problem.refine_principal_point = refine_principal_point;
@@ -432,7 +442,8 @@ void RegisterColmap(py::module_& m) {
         py::arg("refine_principal_point"), py::arg("refine_extra_params"),
         py::arg("refine_extrinsics"), py::arg("fix_gauge"), py::arg("progress"),
         py::arg("reference"), py::arg("filter_outliers") = false,
-        py::arg("callback") = py::none());
+        py::arg("callback") = py::none(), py::arg("linear_solver") = "SPARSE_SCHUR",
+        py::arg("preconditioner") = "SCHUR_JACOBI");
   m.def("corrupt_colmap_model", &Corrupt, py::arg("model"), py::arg("outlier_fraction"),
         py::arg("outlier_magnitude"), py::arg("min_outlier_offset"),
         py::arg("rotation_perturbation"), py::arg("translation_perturbation"),

@@ -72,6 +72,7 @@ py::dict SummaryDict(const ceres_asker::Summary& s) {
   d["graduation_end_iteration"] = s.graduation_end_iteration;
   d["step_linear_solver_used"] =
       ceres_asker::StepLinearSolverToString(s.step_linear_solver_used);
+  d["linear_solver_type"] = ceres::LinearSolverTypeToString(s.linear_solver_type_given);
   d["time"] = s.total_time_in_seconds;
   d["brief_report"] = s.BriefReport();
   d["full_report"] = s.FullReport();
@@ -104,6 +105,7 @@ py::dict SummaryDict(const ceres::Solver::Summary& s) {
   d["num_rejected_steps"] = s.num_unsuccessful_steps;
   d["graduation_end_iteration"] = -1;
   d["step_linear_solver_used"] = "ceres";
+  d["linear_solver_type"] = ceres::LinearSolverTypeToString(s.linear_solver_type_given);
   d["time"] = s.total_time_in_seconds;
   d["brief_report"] = s.BriefReport();
   d["full_report"] = s.FullReport();

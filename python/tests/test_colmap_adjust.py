@@ -145,6 +145,40 @@ def test_the_problem_options_reach_the_runner():
     assert not np.array_equal(trace(one), trace(held))
 
 
+@pytest.mark.parametrize("method", ["asker", "ceres_trivial"])
+def test_the_linear_solver_reaches_the_runner(method):
+    model, _ = corrupted(num_points=80)
+    runs = {}
+    for solver in ("SPARSE_SCHUR", "dense_schur", "SPARSE_NORMAL_CHOLESKY", "ITERATIVE_SCHUR"):
+        r = ceres_asker.colmap_bundle_adjust(model, method=method, tau=2.0,
+                                             max_iterations=20, linear_solver=solver)
+        assert r.summary.linear_solver_type == solver.upper()
+        runs[solver.upper()] = r.cost
+    base = runs["SPARSE_SCHUR"]
+    assert runs["DENSE_SCHUR"] == pytest.approx(base, rel=1e-6)
+    assert runs["SPARSE_NORMAL_CHOLESKY"] == pytest.approx(base, rel=1e-6)
+    assert runs["ITERATIVE_SCHUR"] == pytest.approx(base, rel=1e-2)
+    # The same run as the C++ runner given that solver (the reference path).
+    r = ceres_asker.colmap_bundle_adjust(model, method=method, tau=2.0, max_iterations=20,
+                                         linear_solver="CGNR")
+    ref = _core.colmap_bundle_adjust(raw(model), method, 2.0, 1.0, 20, -1.0, 1, True,
+                                     False, True, True, True, False, True,
+                                     linear_solver="CGNR", preconditioner="JACOBI")
+    assert r.cost == pytest.approx(ref["cost"], rel=1e-9)
+    assert r.summary.linear_solver_type == "CGNR"
+
+
+@pytest.mark.parametrize("kw,message", [
+    (dict(linear_solver="CGNR", preconditioner="SCHUR_JACOBI"), "SCHUR_JACOBI.*CGNR"),
+    (dict(linear_solver="FAST_SCHUR"), "`linear_solver` must be a Ceres linear solver"),
+    (dict(preconditioner="MAGIC"), "`preconditioner` must be a Ceres preconditioner"),
+])
+def test_a_linear_solver_it_cannot_run_is_refused(kw, message):
+    model, _ = corrupted(num_points=40)
+    with pytest.raises(ValueError, match=message):
+        ceres_asker.colmap_bundle_adjust(model, **kw)
+
+
 def test_filter_outliers_removes_the_flagged_observations(workdir):
     model, _ = corrupted()
     kept = ceres_asker.colmap_bundle_adjust(model, tau=2.0, max_iterations=40)
