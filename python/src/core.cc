@@ -132,27 +132,11 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
       return ceres::SOLVER_ABORT;
     }
     if (callback_.is_none()) return ceres::SOLVER_CONTINUE;
-    try {
-      py::dict info;
-      info["iteration"] = r.iteration;
-      info["cost"] = r.cost;
-      info["best_cost"] = r.best_cost;
-      info["f"] = r.f;
-      info["h"] = r.h;
-      info["step_kind"] = ceres_asker::StepKindToString(r.step_kind);
-      if (py::bool_(callback_(info))) {
-        stopped_by_callback_ = true;
-        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-      }
-    } catch (py::error_already_set& error) {
-      if (error.matches(PyExc_StopIteration)) {
-        stopped_by_callback_ = true;
-        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-      }
-      evaluation_->SetError(std::move(error));
-      return ceres::SOLVER_ABORT;
-    }
-    return ceres::SOLVER_CONTINUE;
+    std::unique_ptr<py::error_already_set> error;
+    const ceres::CallbackReturnType result =
+        CallUserCallback(callback_, IterationInfo(r), &stopped_by_callback_, &error);
+    if (error != nullptr) evaluation_->SetError(std::move(*error));
+    return result;
   }
   bool stopped_by_callback() const { return stopped_by_callback_; }
 

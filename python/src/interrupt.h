@@ -26,6 +26,18 @@ namespace py = pybind11;
 /// one of them raised (KeyboardInterrupt for Ctrl-C), or null.
 std::unique_ptr<py::error_already_set> PendingSignal();
 
+/// The user's per-iteration callback: info is what ceres_asker's methods
+/// report of an iteration (iteration, cost, best_cost, f, h, step_kind).
+py::dict IterationInfo(const ceres_asker::IterationRecord& record);
+
+/// Calls callback(info), with the GIL held: SOLVER_TERMINATE_SUCCESSFULLY
+/// (and *stopped = true) if it returned True or raised StopIteration,
+/// SOLVER_ABORT with *error set to what it raised otherwise, else
+/// SOLVER_CONTINUE. least_squares' callback and InterruptCheck share it.
+ceres::CallbackReturnType CallUserCallback(const py::object& callback, const py::dict& info,
+                                           bool* stopped,
+                                           std::unique_ptr<py::error_already_set>* error);
+
 /// The signal check as a ceres_asker iteration callback (ceres_asker::Solve
 /// and every method it runs, plain Ceres included) and as a Ceres one
 /// (ceres::Solve). Not copyable; one per solve.
@@ -58,10 +70,10 @@ class InterruptCheck final : public ceres_asker::IterationCallback,
   [[noreturn]] void Rethrow();
 
  private:
-  // info fills the callback's dict (called with the GIL, only if there is
-  // a callback).
-  template <typename FillInfo>
-  ceres::CallbackReturnType Check(FillInfo fill_info);
+  // make_info gives the callback's dict (called with the GIL, only if there
+  // is a callback).
+  template <typename MakeInfo>
+  ceres::CallbackReturnType Check(MakeInfo make_info);
   py::object callback_ = py::none();
   bool stopped_by_callback_ = false;
   std::unique_ptr<py::error_already_set> error_;
