@@ -60,3 +60,40 @@ def test_a_kept_result_holds_no_reference_to_fun():
     gc.collect()
     assert sys.getrefcount(f) == 2  # f itself and getrefcount's argument
     assert np.isfinite(r.cost)
+
+
+def cauchy(z):
+    return np.vstack([np.log1p(z), 1 / (1 + z), -1 / (1 + z) ** 2])
+
+
+def test_no_leak_with_a_callable_loss_callback_and_x_scale():
+    # The arguments added on 2026-12-23: a callable loss (called from C++
+    # with the GIL per residual), the callback, max_nfev, x_scale.
+    x0 = np.array([0.0, 0.0])
+    args = (T, Y)
+    seen = []
+
+    def callback(info):
+        seen.append(info["iteration"])
+        return False
+
+    def solve():
+        r = least_squares(fun, x0, jac=jac, args=args, loss=cauchy, f_scale=0.5,
+                          max_iterations=10, callback=callback, max_nfev=8,
+                          x_scale=[2.0, 0.5])
+        assert np.isfinite(r.cost)
+    for _ in range(20):
+        solve()
+    gc.collect()
+    refs = [sys.getrefcount(o) for o in (fun, jac, x0, args, cauchy, callback)]
+    tracemalloc.start()
+    before = tracemalloc.take_snapshot()
+    for _ in range(300):
+        solve()
+        seen.clear()
+    gc.collect()
+    after = tracemalloc.take_snapshot()
+    tracemalloc.stop()
+    assert [sys.getrefcount(o) for o in (fun, jac, x0, args, cauchy, callback)] == refs
+    growth = sum(s.size_diff for s in after.compare_to(before, "filename"))
+    assert growth < 64 * 1024, f"Python memory grew by {growth} bytes"
