@@ -381,7 +381,10 @@ def least_squares(
     max_nfev : int > 0 or None
         SciPy's limit on the calls of fun, the first one at x0 included and
         the finite differences' not: the solve stops (status 0, the best
-        iterate) before an iteration that would exceed it. None: no limit
+        iterate) before an iteration that would exceed it, and a call that
+        would exceed it inside an iteration (LM-MOO and M-HQ may evaluate
+        twice) is not made. One more call is made, and counted, only if the
+        best iterate's residuals are no longer cached then. None: no limit
         but max_iterations (SciPy's default is 100 n).
     x_scale : None, float or array_like (n,) > 0
         SciPy's characteristic scale of each variable: the problem is solved
@@ -494,6 +497,9 @@ def least_squares(
     num_calls = [0]  # of fun_wrapped, for max_nfev
 
     def fun_wrapped(x: np.ndarray) -> np.ndarray:
+        if max_nfev is not None and num_calls[0] >= max_nfev:
+            # (An iteration that needs a second evaluation: LM-MOO, M-HQ.)
+            raise _EvaluationLimit()
         num_calls[0] += 1
         f = np.atleast_1d(np.asarray(fun(x, *args, **kwargs), dtype=float))
         if f.ndim != 1:
@@ -579,12 +585,21 @@ def least_squares(
         nan if ftol is None else float(ftol), nan if xtol is None else float(xtol),
         nan if gtol is None else float(gtol), int(verbose), int(num_threads),
         dict(options), solve_callback,
-        None if sparsity is None else sparsity.arrays(), j0)
+        None if sparsity is None else sparsity.arrays(), j0, _EvaluationLimit)
     if scale is not None:
         raw["x"] = raw["x"] * scale
     # The initial evaluation was fun's first call (and jac's, if callable).
     raw["nfev"] += 1
     raw["njev"] += J0 is not None
+    evaluation_limit = raw.pop("evaluation_limit")
+    if evaluation_limit:
+        nfev_exhausted[0] = True
+        raw["stopped_by_callback"] = True  # a stop with the best iterate
+        if raw["fun"] is None:  # (its residuals were no longer cached)
+            raw["fun"] = np.atleast_1d(np.asarray(fun(raw["x"].copy(), *args, **kwargs),
+                                                  dtype=float))
+            raw["nfev"] += 1
+            raw["cost"], raw["weights"] = _robust_cost(raw["fun"], loss, f_scale)
     result = _make_result(raw, method, loss, f_scale, fun_wrapped)
     if nfev_exhausted[0] and result.status == -2:
         result.status = 0
@@ -592,6 +607,11 @@ def least_squares(
         result.message = ("The maximum number of function evaluations is exceeded "
                           f"(max_nfev = {max_nfev}); the best iterate is returned.")
     return result
+
+
+class _EvaluationLimit(Exception):
+    """Raised by least_squares' wrapper of fun instead of a call beyond
+    max_nfev; the compiled solve treats it as a stop with the best iterate."""
 
 
 def _robust_cost(f: np.ndarray, loss: Any, f_scale: float) -> Tuple[float, np.ndarray]:

@@ -291,7 +291,8 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
                            double max_time, double ftol, double xtol,
                            double gtol, int verbose, int num_threads,
                            py::dict options, py::object callback,
-                           py::object sparsity, py::object j0) {
+                           py::object sparsity, py::object j0,
+                           py::object limit_error) {
   const int n = static_cast<int>(x0.size());
   const int m = static_cast<int>(f0.size());
   const bool sparse = !sparsity.is_none();
@@ -500,7 +501,11 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   }
   const bool interrupted =
       evaluation.failed() && evaluation.error_is(PyExc_KeyboardInterrupt);
-  if (evaluation.failed() && !interrupted) evaluation.Rethrow();
+  // fun_wrapped raises limit_error instead of exceeding max_nfev: a stop
+  // with the best iterate, as Ctrl-C is, not an error.
+  const bool evaluation_limit = evaluation.failed() && !limit_error.is_none() &&
+                                evaluation.error_is(limit_error.ptr());
+  if (evaluation.failed() && !interrupted && !evaluation_limit) evaluation.Rethrow();
 
   std::vector<double> weights(m, 1.0), scales(m, 0.0);
   // The block states come in the problem's order, which is ids' when every
@@ -528,7 +533,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
       weights[i] = std::max(0.0, rho[1]);
     }
     // (A callable loss may raise here too.)
-    if (evaluation.failed() && !interrupted) evaluation.Rethrow();
+    if (evaluation.failed() && !interrupted && !evaluation_limit) evaluation.Rethrow();
   }
 
   const size_t k = summary.iterations.size();
@@ -558,6 +563,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   out["time"] = summary.total_time_in_seconds;
   // Ctrl-C: the Python side raises KeyboardInterrupt with this result.
   out["interrupted"] = interrupted;
+  out["evaluation_limit"] = evaluation_limit;
   return out;
 }
 
@@ -596,6 +602,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("ftol"), py::arg("xtol"), py::arg("gtol"), py::arg("verbose"),
         py::arg("num_threads"), py::arg("options"), py::arg("callback"),
         py::arg("sparsity") = py::none(), py::arg("j0") = py::none(),
+        py::arg("limit_error") = py::none(),
         "Builds the problem (one residual block per component of fun, all "
         "sharing one cached evaluation) and runs ceres_asker::Solve without "
         "the GIL. Returns a dict of arrays. Private: use least_squares.");

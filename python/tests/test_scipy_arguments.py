@@ -40,6 +40,27 @@ def test_max_nfev_bounds_the_calls_of_fun(method, max_nfev):
     assert r.cost <= r.initial_cost
 
 
+@pytest.mark.parametrize("method", ["moo", "mhq", "gnc"])
+def test_max_nfev_holds_where_an_iteration_evaluates_twice(method):
+    # LM-MOO and M-HQ take a second evaluation in some iterations: the
+    # wrapper refuses the call that would exceed the limit. The residuals
+    # of the best iterate may then have left the 4-point cache, and one
+    # more call returns them (counted in nfev).
+    fun, jac, start, _ = line_problem(1, 0.3, n=200)
+    extra = 0
+    for max_nfev in range(1, 12):
+        f, calls = counted(fun)
+        r = ceres_asker.least_squares(f, start, jac=jac, loss="smooth_truncated",
+                                      method=method, max_nfev=max_nfev)
+        assert calls[0] <= max_nfev + 1 and r.nfev == calls[0], max_nfev
+        extra += calls[0] > max_nfev
+        assert r.status in (0, 1, 2, 3), (max_nfev, r.status, r.message)
+        assert np.isfinite(r.cost) and r.fun is not None
+        assert r.cost == pytest.approx(np.min(r.trace.best_cost), rel=1e-12)
+        np.testing.assert_allclose(r.fun, fun(r.x), rtol=0, atol=0)
+    assert extra <= 6, extra  # the exception, not the rule (measured: 7 of 29 limits for moo)
+
+
 def test_max_nfev_above_the_need_changes_nothing():
     fun, jac, start, _ = line_problem(1, 0.3, n=200)
     full = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated")
