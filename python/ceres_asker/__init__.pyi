@@ -104,6 +104,7 @@ def bundle_adjust(
     relative_damping_floor: float = ...,
     verbose: bool = ...,
     callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
+    half_h: Optional[bool] = ...,
 ) -> Bunch: ...
 def synthetic_bal_scene(
     num_cameras: int = ...,
@@ -173,6 +174,7 @@ def optimize_pose_graph(
     dynamic_sparsity: bool = ...,
     threshold_rule: str = ...,
     callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
+    sparse_linear_algebra_library: str = ...,
 ) -> Bunch: ...
 def synthetic_pose_graph(
     dimension: int = ...,

@@ -87,7 +87,8 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
                   initial_lambda: Optional[float] = None,
                   relative_damping_floor: float = 1e-8,
                   verbose: bool = False,
-                  callback: Optional[Callable[[dict], Any]] = None) -> Bunch:
+                  callback: Optional[Callable[[dict], Any]] = None,
+                  half_h: Optional[bool] = None) -> Bunch:
     """Robust bundle adjustment of a BAL-style scene with ASKER or a baseline.
 
     The problem, losses and solver set-up are those of the C++
@@ -145,6 +146,10 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         Options::relative_damping_floor (1e-8; 0: exactly lambda * I).
     verbose : bool
         Print one line per iteration (the C++ solver's, to stdout).
+    half_h : bool or None
+        Options::half_h_in_step, the reference code's ½h in the cooperative
+        step (None: the default, True; False: the paper's h). An experiment
+        switch (README, "Two formulations").
     callback : callable ``callback(info: dict) -> bool`` or None
         Called at the start (iteration 0) and after every iteration with
         ``iteration`` and ``cost`` (and,
@@ -214,7 +219,8 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         final_irls_iterations=-1 if final_irls_iterations is None else final_irls_iterations,
         initial_lambda=-1.0 if initial_lambda is None else initial_lambda,
         relative_damping_floor=float(relative_damping_floor), progress=bool(verbose),
-        callback=check_callback(callback))
+        callback=check_callback(callback),
+        half_h=-1 if half_h is None else int(bool(half_h)))
     return _ba_result(raw)
 
 

@@ -50,7 +50,7 @@ def bundle_adjust(cameras: Any, points: Any, camera_index: Any, point_index: Any
                   final_irls_iterations: int = ..., initial_lambda: float = ...,
                   relative_damping_floor: float = ...,
                   progress: bool = ...,
-                  callback: Any = ...) -> Dict[str, Any]: ...
+                  callback: Any = ..., half_h: int = ...) -> Dict[str, Any]: ...
 def synthetic_bal_scene(num_cameras: int, num_points: int,
                         observation_probability: float, pixel_noise: float,
                         outlier_fraction: float, outlier_magnitude: float,
@@ -89,7 +89,8 @@ def optimize_pose_graph(graph: Dict[str, Any], initial: Any, method: str,
                         max_linear_solver_iterations: int = ..., eta: float = ...,
                         dynamic_sparsity: bool = ...,
                         threshold_rule: str = ...,
-                        callback: Any = ...) -> Dict[str, Any]: ...
+                        callback: Any = ...,
+                        sparse_linear_algebra_library: str = ...) -> Dict[str, Any]: ...
 def synthetic_pose_graph(dimension: int, num_poses: int, seed: int,
                          outlier_fraction: float, outlier_model: str,
                          outlier_seed: int) -> Tuple[Dict[str, Any], Any]: ...

@@ -67,7 +67,8 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
                         max_linear_solver_iterations: int = 500,
                         eta: float = 0.1, dynamic_sparsity: bool = False,
                         threshold_rule: str = "chi2_99",
-                        callback: Optional[Callable[[dict], Any]] = None) -> Bunch:
+                        callback: Optional[Callable[[dict], Any]] = None,
+                        sparse_linear_algebra_library: str = "SUITE_SPARSE") -> Bunch:
     """Robust pose-graph optimisation, as the C++ pose_graph_solver runs it
     (examples/pose_graph/runner.h): pose 0 (and every FIX pose) held,
     whitened residuals, the smooth truncated kernel at τ = √χ²_dof(0.99) on
@@ -111,6 +112,12 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         (the 99 % quantile in the smooth truncated kernel's convex part), or
         2 chi2_dof(0.99) (its cap tau^2/4 equals truncated least squares'
         chi2/2; docs/POSE_GRAPH.md measures all three).
+    sparse_linear_algebra_library : str
+        Ceres' sparse_linear_algebra_library_type for SPARSE_NORMAL_CHOLESKY
+        ('SUITE_SPARSE', the default; 'EIGEN_SPARSE' where Ceres was built
+        with it); one Ceres does not have is a ValueError. It acts where
+        Ceres factors: the Ceres methods and step_linear_solver='ceres'
+        (ceres_asker's native steps factor with CHOLMOD).
     callback : callable ``callback(info: dict) -> bool`` or None
         Called at the start (iteration 0) and after every iteration with
         ``iteration`` and ``cost`` (and,
@@ -162,7 +169,9 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         step_linear_solver=step_linear_solver,
         max_linear_solver_iterations=max_linear_solver_iterations,
         eta=float(eta), dynamic_sparsity=bool(dynamic_sparsity),
-        threshold_rule=threshold_rule, callback=check_callback(callback))
+        threshold_rule=threshold_rule, callback=check_callback(callback),
+        sparse_linear_algebra_library=check_name("sparse_linear_algebra_library",
+                                                 sparse_linear_algebra_library))
     return _result(raw)
 
 

@@ -132,7 +132,7 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
                       const std::string& step_linear_solver,
                       int final_irls_iterations, double initial_lambda,
                       double relative_damping_floor, bool progress,
-                      py::object callback) {
+                      py::object callback, int half_h) {
   bal::BaRunOptions run;
   if (!bal::StringToCameraModel(camera_model, &run.camera_model)) {
     ThrowValueError("`camera_model` must be 'bal' or 'ssba'; got '" +
@@ -152,6 +152,7 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
   CheckPreconditioner(run.linear_solver, run.preconditioner, /*subset=*/false);
   run.step_linear_solver = StepLinearSolverFromName(step_linear_solver);
   run.final_irls_iterations = final_irls_iterations;
+  run.half_h = half_h;
   run.initial_lambda = initial_lambda;
   run.relative_damping_floor = relative_damping_floor;
   run.progress = progress;
@@ -280,7 +281,7 @@ void RegisterBal(py::module_& m) {
         py::arg("step_linear_solver") = "native",
         py::arg("final_irls_iterations") = -1, py::arg("initial_lambda") = -1.0,
         py::arg("relative_damping_floor") = 1e-8, py::arg("progress") = false,
-        py::arg("callback") = py::none());
+        py::arg("callback") = py::none(), py::arg("half_h") = -1);
   m.def("synthetic_bal_scene", &SyntheticScene, py::arg("num_cameras"),
         py::arg("num_points"), py::arg("observation_probability"),
         py::arg("pixel_noise"), py::arg("outlier_fraction"),

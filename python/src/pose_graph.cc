@@ -312,7 +312,8 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
                            int max_linear_solver_iterations, double eta,
                            bool dynamic_sparsity,
                            const std::string& threshold_rule,
-                           py::object callback) {
+                           py::object callback,
+                           const std::string& sparse_linear_algebra_library) {
   const pg::PoseGraph graph = GraphFromDict(graph_dict);
   const pg::Trajectory initial = TrajectoryFromArray(
       graph.dimension, initial_array, graph.NumPoses(), "initial");
@@ -342,6 +343,12 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
   if (!pg::StringToThresholdRule(threshold_rule, &options.threshold_rule)) {
     ThrowValueError("`threshold_rule` must be 'chi2_99', 'convex_chi2_99' or 'tls_chi2_99'; "
                     "got '" + threshold_rule + "'");
+  }
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(
+          sparse_linear_algebra_library, &options.sparse_linear_algebra_library_type)) {
+    ThrowValueError("`sparse_linear_algebra_library` must be a Ceres sparse library "
+                    "(e.g. 'SUITE_SPARSE', 'EIGEN_SPARSE'); got '" +
+                    sparse_linear_algebra_library + "'");
   }
   CheckPreconditioner(options.linear_solver_type, options.preconditioner_type,
                       /*subset=*/true);
@@ -434,7 +441,8 @@ void RegisterPoseGraph(py::module_& m) {
         py::arg("step_linear_solver") = "native",
         py::arg("max_linear_solver_iterations") = 500, py::arg("eta") = 0.1,
         py::arg("dynamic_sparsity") = false,
-        py::arg("threshold_rule") = "chi2_99", py::arg("callback") = py::none());
+        py::arg("threshold_rule") = "chi2_99", py::arg("callback") = py::none(),
+        py::arg("sparse_linear_algebra_library") = "SUITE_SPARSE");
   m.def("synthetic_pose_graph", &SyntheticGraph, py::arg("dimension"),
         py::arg("num_poses"), py::arg("seed"), py::arg("outlier_fraction"),
         py::arg("outlier_model"), py::arg("outlier_seed"));

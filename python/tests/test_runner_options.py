@@ -75,6 +75,16 @@ def test_bundle_adjust_asker_constants_reach_the_runner(bal_scene, kw):
     np.testing.assert_array_equal(r.summary.trace.cost, ref["summary"]["trace"]["cost"])
 
 
+def test_bundle_adjust_half_h_reaches_the_runner(bal_scene):
+    default = ba(bal_scene)
+    half = ba(bal_scene, half_h=True)  # the default formulation
+    np.testing.assert_array_equal(half.summary.trace.cost, default.summary.trace.cost)
+    paper = ba(bal_scene, half_h=False)
+    assert not np.array_equal(paper.summary.trace.cost, default.summary.trace.cost)
+    ref = ba_reference(bal_scene, half_h=0)
+    np.testing.assert_array_equal(paper.summary.trace.cost, ref["summary"]["trace"]["cost"])
+
+
 @pytest.mark.parametrize("kw,message", [
     (dict(preconditioner="FOO"), r"`preconditioner` must be a Ceres preconditioner type"),
     (dict(preconditioner=3), r"`preconditioner` must be a string"),
@@ -160,7 +170,21 @@ def test_pose_graph_threshold_rule_and_dynamic_sparsity(graph):
     assert dynamic.cost == pytest.approx(default.cost, rel=1e-9)
 
 
+@pytest.mark.parametrize("method,step", [("ceres_cauchy", "native"), ("asker", "ceres")])
+def test_pose_graph_sparse_linear_algebra_library(graph, method, step):
+    suite = ceres_asker.optimize_pose_graph(graph, method=method, step_linear_solver=step)
+    eigen = ceres_asker.optimize_pose_graph(graph, method=method, step_linear_solver=step,
+                                            sparse_linear_algebra_library="eigen_sparse")
+    # Another factorisation of the same systems: the same optimum.
+    assert eigen.cost == pytest.approx(suite.cost, rel=1e-9)
+    if method == "ceres_cauchy":  # Ceres' own report names the library
+        assert "EIGEN_SPARSE" in eigen.summary.full_report()
+        assert "EIGEN_SPARSE" not in suite.summary.full_report()
+
+
 @pytest.mark.parametrize("kw,message", [
+    (dict(sparse_linear_algebra_library="MKL"),
+     r"`sparse_linear_algebra_library` must be a Ceres sparse library"),
     (dict(preconditioner="FOO"), r"`preconditioner` must be a Ceres preconditioner type"),
     (dict(linear_solver="CGNR", preconditioner="SCHUR_JACOBI"),
      r"SCHUR_JACOBI does not go with CGNR \(it takes IDENTITY, JACOBI or SUBSET\)"),
