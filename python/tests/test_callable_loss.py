@@ -94,3 +94,11 @@ def test_a_wrong_shape_mid_solve_is_a_value_error():
 
     with pytest.raises(ValueError, match="`loss` callable has wrong shape"):
         ceres_asker.least_squares(fun, start, jac=jac, loss=changing)
+
+
+def test_a_callable_loss_with_two_threads():
+    # Blocks evaluated on the thread pool take the GIL for the loss.
+    fun, jac, start, _ = line_problem(3, 0.3, n=300)
+    named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", num_threads=2)
+    mine = ceres_asker.least_squares(fun, start, jac=jac, loss=cauchy, num_threads=2)
+    np.testing.assert_allclose(mine.x, named.x, rtol=1e-9)
