@@ -153,8 +153,10 @@ bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
 
   const auto start = std::chrono::steady_clock::now();
   if (run.method == "drop_in") {
-    SolveDropIn(options.solver_options, run.num_iterations, run.progress,
-                &problem, &result->summary);
+    ceres::Solver::Options solver_options = options.solver_options;
+    solver_options.callbacks = run.ceres_callbacks;
+    SolveDropIn(solver_options, run.num_iterations, run.progress, &problem,
+                &result->summary);
   } else {
     Solve(options, &problem, &result->summary);
   }

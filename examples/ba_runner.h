@@ -53,6 +53,9 @@ struct BaRunOptions {
   // Not owned; called after every iteration of ceres_asker::Solve (e.g. an
   // interrupt check). Not passed to the drop_in method.
   std::vector<IterationCallback*> callbacks;
+  // Not owned; the drop_in method's callbacks (its ceres::Solver::Options::
+  // callbacks, called in both of its parts); the other methods ignore them.
+  std::vector<ceres::IterationCallback*> ceres_callbacks;
 };
 
 struct BaRunResult {

@@ -15,7 +15,7 @@ from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_callback, check_choice, c
                      float_array, index_array, make_summary, schur_preconditioner)
 
 BA_METHODS = ("asker", "asker_paper", "asker_reference", "irls", "gnc", "moo",
-              "mhq", "ceres")
+              "mhq", "ceres", "drop_in")
 BA_LOSSES = ("smooth_truncated", "huber", "cauchy", "soft_l1", "arctan",
              "tukey", "none")
 CAMERA_MODELS = ("bal", "ssba")
@@ -109,7 +109,12 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         'bal': BAL's distortion, f, k1, k2 optimised with the camera (unless
         fix_intrinsics). 'ssba': the ASKER reference code's model, f, k1, k2
         held fixed (only the 6 extrinsics are optimised).
-    method : {'asker', 'asker_paper', 'asker_reference', 'irls', 'gnc', 'moo', 'mhq', 'ceres'}
+    method : {'asker', 'asker_paper', 'asker_reference', 'irls', 'gnc', 'moo', 'mhq', 'ceres', 'drop_in'}
+        'drop_in' is ceres_asker::Solve(ceres::Solver::Options, ...), the
+        drop-in replacement of ceres::Solve (ASKER's graduation, then Ceres
+        on Ψ). On Ctrl-C or a callback stop in its Ceres part the result is
+        what Ceres leaves: the start of that part, the graduation's best
+        iterate.
     loss : {'smooth_truncated', 'huber', 'cauchy', 'soft_l1', 'arctan', 'tukey', 'none'}
         Ceres' loss of that name with parameter tau (as ba_runner builds it).
     tau : float > 0
@@ -182,9 +187,6 @@ def bundle_adjust(cameras: Any, points: Any, observations: Any,
         exception's ``result`` holds the best iterate.
     """
     check_choice("camera_model", camera_model, CAMERA_MODELS)
-    if method == "drop_in":
-        raise ValueError("`method` 'drop_in' is not offered from Python; use "
-                         "'asker' (the same minimizer through ceres_asker::Solve).")
     check_choice("method", method, BA_METHODS)
     check_choice("loss", loss, BA_LOSSES)
     tau = check_positive("tau", tau)

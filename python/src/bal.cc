@@ -102,17 +102,17 @@ std::shared_ptr<bal::BalProblem> MakeProblem(const DoubleArray& cameras,
   return problem;
 }
 
-// bal::RunBundleAdjustment with the interrupt check among its callbacks;
-// "drop_in" is not offered.
+// bal::RunBundleAdjustment with the interrupt check among its callbacks
+// (the drop-in's are Ceres callbacks).
 bool RunInterruptible(const bal::BaRunOptions& run, bal::BalProblem* problem,
-                      ceres_asker::IterationCallback* check,
-                      bal::BaRunResult* result, std::string* error) {
-  if (run.method == "drop_in") {
-    *error = "method 'drop_in' is not offered from Python";
-    return false;
-  }
+                      InterruptCheck* check, bal::BaRunResult* result,
+                      std::string* error) {
   bal::BaRunOptions with_check = run;
-  with_check.callbacks.push_back(check);
+  if (run.method == "drop_in") {
+    with_check.ceres_callbacks.push_back(check);
+  } else {
+    with_check.callbacks.push_back(check);
+  }
   return bal::RunBundleAdjustment(with_check, problem, result, error);
 }
 

@@ -36,7 +36,7 @@ def reference(start, camera_model, method, loss="smooth_truncated", tau=1.0,
     ("ssba", "irls", "smooth_truncated"), ("ssba", "gnc", "smooth_truncated"),
     ("ssba", "moo", "smooth_truncated"), ("ssba", "mhq", "smooth_truncated"),
     ("ssba", "ceres", "cauchy"), ("bal", "asker_reference", "smooth_truncated"),
-    ("ssba", "asker", "huber"), ("ssba", "irls", "none")])
+    ("ssba", "asker", "huber"), ("ssba", "irls", "none"), ("ssba", "drop_in", "smooth_truncated")])
 def test_bundle_adjust_is_the_cpp_runner(camera_model, method, loss):
     start, _, _ = scene()
     r = ceres_asker.bundle_adjust(start.cameras, start.points, start.observations,
@@ -132,7 +132,7 @@ def test_bundle_adjust_refuses_bad_arrays(change, message):
 
 @pytest.mark.parametrize("kw,message", [
     (dict(camera_model="pinhole"), "camera_model"), (dict(method="trf"), "method"),
-    (dict(method="drop_in"), "drop_in"), (dict(loss="l1"), "loss"),
+    (dict(method="drop_inn"), "method"), (dict(loss="l1"), "loss"),
     (dict(tau=0), "tau"), (dict(tau=float("nan")), "tau"),
     (dict(max_iterations=0), "max_iterations"), (dict(num_threads=0), "num_threads"),
     (dict(linear_solver="QR"), "linear_solver"),

@@ -2,6 +2,8 @@
 optimize_pose_graph): called once per iteration with its info, True or
 StopIteration stops the solve with the best iterate, any other exception
 reaches the caller, for ceres_asker's methods and for plain Ceres."""
+import re
+
 import numpy as np
 import pytest
 
@@ -106,3 +108,25 @@ def test_an_exception_in_the_callback_reaches_the_caller(solve, asker_method,
 def test_a_callback_that_is_not_callable_is_refused(solve, asker_method, ceres_method):
     with pytest.raises(ValueError, match="`callback` must be None or callable"):
         solve(asker_method, 3)
+
+
+@pytest.mark.parametrize("stop_at", [3, 38])
+def test_the_drop_in_calls_the_callback_in_both_parts(stop_at):
+    # bundle_adjust(method='drop_in'): ceres_asker::Solve(ceres::Solver::
+    # Options, ...) calls Ceres callbacks in its graduation and in its
+    # Ceres part; 40 iterations leave the last ones to Ceres.
+    seen = []
+
+    def stop(info):
+        seen.append(info["iteration"])
+        return info["iteration"] >= stop_at
+
+    r = bal_solve("drop_in", stop, max_iterations=40)
+    full = bal_solve("drop_in", None, max_iterations=40)
+    assert full.summary.num_iterations > stop_at
+    graduated = int(re.search(r"ASKER graduated .* for (\d+) iterations", full.message).group(1))
+    assert (stop_at < graduated) == (stop_at == 3)  # 3: graduation, 38: Ceres' part
+    assert r.stopped_by_callback and r.success
+    assert r.summary.termination == "USER_SUCCESS"
+    assert seen[-1] == stop_at and seen == sorted(set(seen))
+    assert r.cost <= r.initial_cost
