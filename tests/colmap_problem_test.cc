@@ -267,15 +267,22 @@ class AbortAfter : public IterationCallback, public ceres::IterationCallback {
   int n_;
 };
 
+// SmallModel() with that fraction of gross outliers and its points moved.
+Model CorruptedSmallModel(double outlier_fraction, double point_perturbation) {
+  Model model = SmallModel();
+  CorruptionOptions corrupt;
+  corrupt.outlier_fraction = outlier_fraction;
+  corrupt.point_perturbation = point_perturbation;
+  std::vector<bool> is_outlier;
+  std::string error;
+  EXPECT_TRUE(CorruptModel(corrupt, &model, &is_outlier, &error)) << error;
+  return model;
+}
+
 TEST(ColmapAdjuster, ACallbackAbortEndsTheRunWithItsIterate) {
   for (const std::string method : {"asker", "ceres_trivial"}) {
-    Model model = SmallModel();
-    CorruptionOptions corrupt;
-    corrupt.outlier_fraction = 0.2;
-    corrupt.point_perturbation = 0.01;
-    std::vector<bool> is_outlier;
+    Model model = CorruptedSmallModel(0.2, 0.01);
     std::string error;
-    ASSERT_TRUE(CorruptModel(corrupt, &model, &is_outlier, &error)) << error;
     const Model start = model;
     AbortAfter abort(10);
     AdjusterOptions options;
@@ -301,12 +308,8 @@ TEST(ColmapAdjuster, ACallbackAbortEndsTheRunWithItsIterate) {
 TEST(ColmapAdjuster, TheInitialWeightFloorReachesAsker) {
   int raised[2] = {-1, -1};
   for (int k = 0; k < 2; ++k) {
-    Model model = SmallModel();
-    CorruptionOptions corrupt;
-    corrupt.outlier_fraction = 0.3;
-    std::vector<bool> is_outlier;
+    Model model = CorruptedSmallModel(0.3, 0.0);
     std::string error;
-    ASSERT_TRUE(CorruptModel(corrupt, &model, &is_outlier, &error)) << error;
     AdjusterOptions options;
     options.method = "asker";
     options.max_num_iterations = 2;
@@ -325,13 +328,8 @@ TEST(ColmapAdjuster, TheInitialWeightFloorReachesAsker) {
 // another path, which after 30 iterations of the trivial loss on 20 %
 // outliers is 0.19 % lower: to 1e-2).
 TEST(ColmapAdjuster, TheLinearSolverReachesEveryMethod) {
-  Model corrupted = SmallModel();
-  CorruptionOptions corrupt;
-  corrupt.outlier_fraction = 0.2;
-  corrupt.point_perturbation = 0.01;
-  std::vector<bool> is_outlier;
+  const Model corrupted = CorruptedSmallModel(0.2, 0.01);
   std::string error;
-  ASSERT_TRUE(CorruptModel(corrupt, &corrupted, &is_outlier, &error)) << error;
   struct Case {
     ceres::LinearSolverType solver;
     ceres::PreconditionerType preconditioner;

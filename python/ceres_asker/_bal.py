@@ -235,8 +235,7 @@ def _ba_result(raw: dict) -> Bunch:
                    inlier_fraction=raw["inlier_fraction"],
                    initial_inlier_fraction=raw["initial_inlier_fraction"],
                    time=raw["time"], success=bool(summary.get("usable")),
-                   message=summary.get("message", ""), summary=summary,
-                   stopped_by_callback=raw["stopped_by_callback"])
+                   message=summary.get("message", ""), summary=summary)
     return finish(raw, result, "bundle_adjust")
 
 

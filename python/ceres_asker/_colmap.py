@@ -244,8 +244,7 @@ def _adjustment(raw: dict) -> Bunch:
                    num_observations_removed=raw["num_observations_removed"],
                    num_points_removed=raw["num_points_removed"],
                    success=bool(summary.get("usable")),
-                   message=summary.get("message", ""), summary=summary,
-                   stopped_by_callback=raw["stopped_by_callback"])
+                   message=summary.get("message", ""), summary=summary)
     return finish(raw, result, "colmap_bundle_adjust")
 
 

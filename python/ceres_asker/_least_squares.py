@@ -494,18 +494,21 @@ def least_squares(
     if np.any(x0 < lb) or np.any(x0 > ub):
         raise ValueError("Initial guess is outside of provided bounds")
 
-    num_calls = [0]  # of fun_wrapped, for max_nfev
+    num_calls = [0]  # of evaluate, for max_nfev
 
-    def fun_wrapped(x: np.ndarray) -> np.ndarray:
-        if max_nfev is not None and num_calls[0] >= max_nfev:
-            # (An iteration that needs a second evaluation: LM-MOO, M-HQ.)
-            raise _EvaluationLimit()
+    def evaluate(x: np.ndarray) -> np.ndarray:
         num_calls[0] += 1
         f = np.atleast_1d(np.asarray(fun(x, *args, **kwargs), dtype=float))
         if f.ndim != 1:
             raise ValueError("`fun` must return at most 1-d array_like. "
                              f"f.shape: {f.shape}")
         return f
+
+    def fun_wrapped(x: np.ndarray) -> np.ndarray:
+        if max_nfev is not None and num_calls[0] >= max_nfev:
+            # (An iteration that needs a second evaluation: LM-MOO, M-HQ.)
+            raise _EvaluationLimit()
+        return evaluate(x)
 
     f0 = fun_wrapped(x0.copy())
     if not np.all(np.isfinite(f0)):
@@ -591,22 +594,7 @@ def least_squares(
     # The initial evaluation was fun's first call (and jac's, if callable).
     raw["nfev"] += 1
     raw["njev"] += J0 is not None
-    evaluation_limit = raw.pop("evaluation_limit")
-    if evaluation_limit:
-        nfev_exhausted[0] = True
-        raw["stopped_by_callback"] = True  # a stop with the best iterate
-        if raw["fun"] is None:  # (its residuals were no longer cached)
-            raw["fun"] = np.atleast_1d(np.asarray(fun(raw["x"].copy(), *args, **kwargs),
-                                                  dtype=float))
-            raw["nfev"] += 1
-            raw["cost"], raw["weights"] = _robust_cost(raw["fun"], loss, f_scale)
-    result = _make_result(raw, method, loss, f_scale, fun_wrapped)
-    if nfev_exhausted[0] and result.status == -2:
-        result.status = 0
-        result.success = False
-        result.message = ("The maximum number of function evaluations is exceeded "
-                          f"(max_nfev = {max_nfev}); the best iterate is returned.")
-    return result
+    return _make_result(raw, method, loss, f_scale, evaluate, max_nfev, nfev_exhausted[0])
 
 
 class _EvaluationLimit(Exception):
@@ -655,8 +643,13 @@ def _dense_jacobian(J: Any, m: int, n: int) -> np.ndarray:
 
 
 def _make_result(raw: Dict[str, Any], method: str, loss: str, f_scale: float,
-                 fun_wrapped: Callable[[np.ndarray], np.ndarray]) -> OptimizeResult:
+                 evaluate: Callable[[np.ndarray], np.ndarray], max_nfev: Optional[int],
+                 stopped_for_max_nfev: bool) -> OptimizeResult:
+    """stopped_for_max_nfev: the callback stopped the solve before an
+    iteration that would exceed max_nfev. An evaluation refused for it
+    (raw's evaluation_limit) ends the same way."""
     interrupted = raw.pop("interrupted")
+    evaluation_limit = raw.pop("evaluation_limit")
     stopped_by_callback = raw.pop("stopped_by_callback")
     termination = raw.pop("termination")
     if termination == "CONVERGENCE":
@@ -666,6 +659,10 @@ def _make_result(raw: Dict[str, Any], method: str, loss: str, f_scale: float,
         status = _STATUS_OF_TERMINATION.get(termination, -1)
     if stopped_by_callback or interrupted:
         status = -2
+    if stopped_for_max_nfev or evaluation_limit:
+        status = 0
+        raw["message"] = ("The maximum number of function evaluations is exceeded "
+                          f"(max_nfev = {max_nfev}); the best iterate is returned.")
     result = OptimizeResult(raw)
     result.status = status
     result.success = status > 0
@@ -674,13 +671,16 @@ def _make_result(raw: Dict[str, Any], method: str, loss: str, f_scale: float,
     result.termination = termination
     result.trace = OptimizeResult(raw["trace"])
     result.trace.step_kind = np.asarray(raw["trace"]["step_kind"], dtype=object)
-    if interrupted:
-        # The solve stopped in the middle of an evaluation: the cost and
-        # weights of the best iterate are computed here.
-        if result.fun is None:
-            result.fun = fun_wrapped(result.x.copy())
-            result.nfev += 1
+    refresh = interrupted
+    if (interrupted or evaluation_limit) and result.fun is None:
+        # The solve stopped in the middle of an evaluation, and the best
+        # iterate's residuals were no longer cached.
+        result.fun = evaluate(result.x.copy())
+        result.nfev += 1
+        refresh = True
+    if refresh:  # (Ctrl-C: the cost and weights of the best iterate, here)
         result.cost, result.weights = _robust_cost(result.fun, loss, f_scale)
+    if interrupted:
         error = KeyboardInterrupt(
             f"ceres_asker.least_squares interrupted after {result.nit} "
             "iterations; the best iterate is in this exception's `result`.")

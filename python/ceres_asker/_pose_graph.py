@@ -182,8 +182,7 @@ def _result(raw: dict) -> Bunch:
                    step_linear_solver_used=raw["step_linear_solver_used"],
                    cost=raw["cost"], initial_cost=raw["initial_cost"],
                    time=raw["time"], success=bool(summary.get("usable")),
-                   message=summary.get("message", ""), summary=summary,
-                   stopped_by_callback=raw["stopped_by_callback"])
+                   message=summary.get("message", ""), summary=summary)
     return finish(raw, result, "optimize_pose_graph")
 
 

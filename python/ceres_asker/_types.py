@@ -62,8 +62,10 @@ def make_summary(raw: dict) -> Summary:
 
 
 def finish(raw: dict, result: Bunch, what: str) -> Bunch:
-    """Ctrl-C during the solve: KeyboardInterrupt with the best iterate in its
-    ``result`` attribute, as least_squares does."""
+    """The problem families' common ending: ``stopped_by_callback`` into the
+    result, and on Ctrl-C during the solve a KeyboardInterrupt with the best
+    iterate in its ``result`` attribute, as least_squares does."""
+    result["stopped_by_callback"] = raw["stopped_by_callback"]
     if raw.get("interrupted"):
         summary = result.get("summary")
         nit = summary.get("num_iterations", 0) if summary else 0

@@ -138,16 +138,8 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
     ThrowValueError("`camera_model` must be 'bal' or 'ssba'; got '" +
                     camera_model + "'");
   }
-  if (!ceres::StringToLinearSolverType(linear_solver, &run.linear_solver)) {
-    ThrowValueError("`linear_solver` must be a Ceres linear solver type "
-                    "(e.g. 'SPARSE_SCHUR', 'DENSE_SCHUR'); got '" +
-                    linear_solver + "'");
-  }
-  if (!ceres::StringToPreconditionerType(preconditioner, &run.preconditioner)) {
-    ThrowValueError("`preconditioner` must be a Ceres preconditioner type "
-                    "(e.g. 'SCHUR_JACOBI', 'JACOBI'); got '" +
-                    preconditioner + "'");
-  }
+  run.linear_solver = LinearSolverTypeFromName(linear_solver, "'SPARSE_SCHUR', 'DENSE_SCHUR'");
+  run.preconditioner = PreconditionerTypeFromName(preconditioner, "'SCHUR_JACOBI', 'JACOBI'");
   // No SUBSET: ba_runner names no subset of residual blocks for it.
   CheckPreconditioner(run.linear_solver, run.preconditioner, /*subset=*/false);
   run.step_linear_solver = StepLinearSolverFromName(step_linear_solver);

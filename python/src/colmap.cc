@@ -334,14 +334,9 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
   options.max_num_iterations = max_iterations;
   options.initial_scale = initial_scale;
   options.num_threads = num_threads;
-  if (!ceres::StringToLinearSolverType(linear_solver, &options.linear_solver)) {
-    ThrowValueError("`linear_solver` must be a Ceres linear solver type (e.g. "
-                    "'SPARSE_SCHUR', 'ITERATIVE_SCHUR'); got '" + linear_solver + "'");
-  }
-  if (!ceres::StringToPreconditionerType(preconditioner, &options.preconditioner)) {
-    ThrowValueError("`preconditioner` must be a Ceres preconditioner type (e.g. "
-                    "'SCHUR_JACOBI', 'JACOBI'); got '" + preconditioner + "'");
-  }
+  options.linear_solver =
+      LinearSolverTypeFromName(linear_solver, "'SPARSE_SCHUR', 'ITERATIVE_SCHUR'");
+  options.preconditioner = PreconditionerTypeFromName(preconditioner, "'SCHUR_JACOBI', 'JACOBI'");
   options.progress = progress;
   options.problem.refine_focal_length = refine_focal_length;
   options.problem.refine_principal_point = refine_principal_point;

@@ -190,9 +190,9 @@ class PythonLoss final : public ceres::LossFunction {
   }
 
  private:
+  // (The evaluation is set before the solve evaluates anything.)
   void Keep(py::error_already_set&& error) const {
     if (evaluation_ != nullptr) evaluation_->SetError(std::move(error));
-    // (Without an evaluation, RobustCost's: it checks PyErr itself.)
   }
   py::object loss_;
   const double c2_;
@@ -505,7 +505,11 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   // with the best iterate, as Ctrl-C is, not an error.
   const bool evaluation_limit = evaluation.failed() && !limit_error.is_none() &&
                                 evaluation.error_is(limit_error.ptr());
-  if (evaluation.failed() && !interrupted && !evaluation_limit) evaluation.Rethrow();
+  // Anything else that failed the evaluation reaches the caller.
+  auto rethrow_errors = [&] {
+    if (evaluation.failed() && !interrupted && !evaluation_limit) evaluation.Rethrow();
+  };
+  rethrow_errors();
 
   std::vector<double> weights(m, 1.0), scales(m, 0.0);
   // The block states come in the problem's order, which is ids' when every
@@ -532,8 +536,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
       loss_function->Evaluate(f[i] * f[i], rho);
       weights[i] = std::max(0.0, rho[1]);
     }
-    // (A callable loss may raise here too.)
-    if (evaluation.failed() && !interrupted && !evaluation_limit) evaluation.Rethrow();
+    rethrow_errors();  // (a callable loss may raise here too)
   }
 
   const size_t k = summary.iterations.size();

@@ -330,16 +330,9 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
     ThrowValueError("`robust_edges` must be 'loop_closures' or 'all'; got '" +
                     robust_edges + "'");
   }
-  if (!ceres::StringToLinearSolverType(linear_solver,
-                                       &options.linear_solver_type)) {
-    ThrowValueError("`linear_solver` must be a Ceres linear solver type (e.g. "
-                    "'SPARSE_NORMAL_CHOLESKY'); got '" + linear_solver + "'");
-  }
-  if (!ceres::StringToPreconditionerType(preconditioner,
-                                         &options.preconditioner_type)) {
-    ThrowValueError("`preconditioner` must be a Ceres preconditioner type "
-                    "(e.g. 'JACOBI', 'SUBSET'); got '" + preconditioner + "'");
-  }
+  options.linear_solver_type =
+      LinearSolverTypeFromName(linear_solver, "'SPARSE_NORMAL_CHOLESKY'");
+  options.preconditioner_type = PreconditionerTypeFromName(preconditioner, "'JACOBI', 'SUBSET'");
   if (!pg::StringToThresholdRule(threshold_rule, &options.threshold_rule)) {
     ThrowValueError("`threshold_rule` must be 'chi2_99', 'convex_chi2_99' or 'tls_chi2_99'; "
                     "got '" + threshold_rule + "'");

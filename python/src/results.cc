@@ -125,6 +125,26 @@ void CheckPreconditioner(ceres::LinearSolverType solver,
   }
 }
 
+ceres::LinearSolverType LinearSolverTypeFromName(const std::string& name,
+                                                 const std::string& examples) {
+  ceres::LinearSolverType type;
+  if (!ceres::StringToLinearSolverType(name, &type)) {
+    ThrowValueError("`linear_solver` must be a Ceres linear solver type (e.g. " + examples +
+                    "); got '" + name + "'");
+  }
+  return type;
+}
+
+ceres::PreconditionerType PreconditionerTypeFromName(const std::string& name,
+                                                     const std::string& examples) {
+  ceres::PreconditionerType type;
+  if (!ceres::StringToPreconditionerType(name, &type)) {
+    ThrowValueError("`preconditioner` must be a Ceres preconditioner type (e.g. " + examples +
+                    "); got '" + name + "'");
+  }
+  return type;
+}
+
 ceres_asker::StepLinearSolver StepLinearSolverFromName(const std::string& name) {
   if (name == "native") return ceres_asker::StepLinearSolver::kNative;
   if (name == "ceres") return ceres_asker::StepLinearSolver::kCeres;

@@ -56,6 +56,14 @@ py::dict SummaryDict(const ceres::Solver::Summary& summary);
 /// "native" or "ceres" (Options::step_linear_solver); ValueError otherwise.
 ceres_asker::StepLinearSolver StepLinearSolverFromName(const std::string& name);
 
+/// The Ceres enum of a `linear_solver` / `preconditioner` argument (Ceres'
+/// names, case-insensitive); a ValueError naming the argument, with the
+/// family's own examples ("'SPARSE_SCHUR', 'DENSE_SCHUR'"), otherwise.
+ceres::LinearSolverType LinearSolverTypeFromName(const std::string& name,
+                                                 const std::string& examples);
+ceres::PreconditionerType PreconditionerTypeFromName(const std::string& name,
+                                                     const std::string& examples);
+
 /// ValueError unless the iterative linear solvers (CGNR, ITERATIVE_SCHUR)
 /// get a preconditioner they take (SUBSET only if `subset`). Ceres' own
 /// Solver::Options::IsValid lets e.g. CGNR with SCHUR_JACOBI through and
