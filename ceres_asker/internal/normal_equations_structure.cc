@@ -327,7 +327,7 @@ void NormalEquationsSolver::BuildStructure(
       options.num_threads = num_threads_;
     }
     reduced_solver_ = CreateReducedSystemSolver(
-        structure, iterative_ ? &options : nullptr, &error_);
+        structure, iterative_ ? &options : nullptr, num_threads_, &error_);
     if (reduced_solver_ == nullptr) return;
   }
 

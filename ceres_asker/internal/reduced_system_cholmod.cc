@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <sstream>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "ceres_asker/internal/reduced_system_solver.h"
 #include "cholmod.h"
 
@@ -15,8 +19,8 @@ namespace {
 
 class CholmodReducedSolver : public ReducedSystemSolver {
  public:
-  explicit CholmodReducedSolver(const ReducedSystemStructure& structure)
-      : size_(structure.num_scalars()) {
+  CholmodReducedSolver(const ReducedSystemStructure& structure, int num_threads)
+      : size_(structure.num_scalars()), num_threads_(std::max(1, num_threads)) {
     cholmod_start(&common_);
     // Failures are reported through Solve()'s message, not printed.
     common_.print = 0;
@@ -51,6 +55,7 @@ class CholmodReducedSolver : public ReducedSystemSolver {
 
  private:
   const int size_;
+  const int num_threads_;
   cholmod_common common_;
   cholmod_sparse* matrix_ = nullptr;
   cholmod_factor* factor_ = nullptr;
@@ -98,9 +103,32 @@ bool CholmodReducedSolver::Analyse(const ReducedSystemStructure& structure,
   return true;
 }
 
+// CHOLMOD as SuiteSparse 5 builds it (Debian 12's libcholmod3) runs loops
+// of its supernodal factorisation in OpenMP teams of a size fixed at its
+// compile time, which OMP_NUM_THREADS does not change: with num_threads = 1
+// on a 2-core machine each of those regions woke three more threads, and
+// a 400-pose graph's factorisations took 1.5x as long as with one thread
+// (docs/POSE_GRAPH.md, "CHOLMOD's threads"). A host teams region's
+// thread_limit bounds every team started inside it, on the calling thread
+// and for this call only, so the solve uses the threads it was given and the
+// process's OpenMP settings are left as they are. Inside a caller's own
+// parallel region (where a teams construct is not allowed) CHOLMOD's
+// regions are nested ones and run as the caller's OpenMP settings say.
+template <typename Call>
+void WithThreadLimit(int limit, const Call& call) {
+#ifdef _OPENMP
+  if (omp_get_level() == 0) {
+#pragma omp teams num_teams(1) thread_limit(limit)
+    call();
+    return;
+  }
+#endif
+  call();
+}
+
 bool CholmodReducedSolver::Solve(std::string* message) {
   cholmod_common* cc = &common_;
-  cholmod_factorize(matrix_, factor_, cc);
+  WithThreadLimit(num_threads_, [&] { cholmod_factorize(matrix_, factor_, cc); });
   cholmod_factor* L = factor_;
   size_t minor = L->minor;
   if (!L->is_super && !L->is_ll && cc->status == CHOLMOD_OK) {
@@ -137,8 +165,8 @@ bool CholmodReducedSolver::Solve(std::string* message) {
 }  // namespace
 
 std::unique_ptr<ReducedSystemSolver> CreateCholmodReducedSolver(
-    const ReducedSystemStructure& structure, std::string* error) {
-  auto solver = std::make_unique<CholmodReducedSolver>(structure);
+    const ReducedSystemStructure& structure, int num_threads, std::string* error) {
+  auto solver = std::make_unique<CholmodReducedSolver>(structure, num_threads);
   if (!solver->Analyse(structure, error)) return nullptr;
   return solver;
 }

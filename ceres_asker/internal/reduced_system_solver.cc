@@ -6,11 +6,12 @@ namespace internal {
 
 std::unique_ptr<ReducedSystemSolver> CreateReducedSystemSolver(
     const ReducedSystemStructure& structure,
-    const IterativeReducedSolverOptions* iterative, std::string* error) {
+    const IterativeReducedSolverOptions* iterative, int num_threads,
+    std::string* error) {
   if (iterative != nullptr) {
     return CreateConjugateGradientsReducedSolver(structure, *iterative);
   }
-  return CreateCholmodReducedSolver(structure, error);
+  return CreateCholmodReducedSolver(structure, num_threads, error);
 }
 
 }  // namespace internal

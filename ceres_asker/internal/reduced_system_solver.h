@@ -89,15 +89,18 @@ struct IterativeReducedSolverOptions {
 };
 
 // The factory, as Ceres' LinearSolver::Create: with iterative null the
-// direct CHOLMOD solver, otherwise conjugate gradients. Returns null with
-// *error if the solver cannot be set up (e.g. CHOLMOD's analysis failed).
+// direct CHOLMOD solver, otherwise conjugate gradients. num_threads bounds
+// the threads of CHOLMOD's own OpenMP loops (the iterative solver takes its
+// from *iterative). Returns null with *error if the solver cannot be set up
+// (e.g. CHOLMOD's analysis failed).
 std::unique_ptr<ReducedSystemSolver> CreateReducedSystemSolver(
     const ReducedSystemStructure& structure,
-    const IterativeReducedSolverOptions* iterative, std::string* error);
+    const IterativeReducedSolverOptions* iterative, int num_threads,
+    std::string* error);
 
 // The two implementations (one file each), for the factory.
 std::unique_ptr<ReducedSystemSolver> CreateCholmodReducedSolver(
-    const ReducedSystemStructure& structure, std::string* error);
+    const ReducedSystemStructure& structure, int num_threads, std::string* error);
 std::unique_ptr<ReducedSystemSolver> CreateConjugateGradientsReducedSolver(
     const ReducedSystemStructure& structure,
     const IterativeReducedSolverOptions& options);
