@@ -91,49 +91,110 @@ def _prepare_bounds(bounds: Any, n: int) -> Tuple[np.ndarray, np.ndarray]:
 
 def _finite_difference_jacobian(fun: Callable[[np.ndarray], np.ndarray],
                                 scheme: str, lb: np.ndarray, ub: np.ndarray,
-                                rel_step: Optional[float]):
+                                rel_step: Optional[float],
+                                map_fn: Callable[..., Any] = map):
     """SciPy's default steps: h_j = rel_step · sign(x_j) · max(1, |x_j|),
     rel_step = √ε ('2-point'), ε^(1/3) ('3-point'), ε ('cs', complex step).
-    A forward step that leaves the bounds is taken backwards."""
+    A forward step that leaves the bounds is taken backwards. The perturbed
+    points of one Jacobian are evaluated by one call map_fn(fun, points)
+    (SciPy's `workers`), then combined column by column."""
     if rel_step is None:
         rel_step = _REL_STEP[scheme]
 
     def jac(x: np.ndarray, f0: np.ndarray) -> np.ndarray:
         n, m = x.size, f0.size
-        J = np.empty((m, n))
         sign = np.where(x >= 0, 1.0, -1.0)
         h = rel_step * sign * np.maximum(1.0, np.abs(x))
+        points: list = []
+        plan: list = []  # per column: (kind, column, step, first point)
         for j in range(n):
-            xj = x.copy()
             if scheme == "cs":
                 xc = x.astype(complex)
                 xc[j] += 1j * h[j]
-                J[:, j] = np.asarray(fun(xc)).imag / h[j]
+                plan.append(("cs", j, h[j], len(points)))
+                points.append(xc)
                 continue
             hj = h[j]
             if x[j] + hj > ub[j] or x[j] + hj < lb[j]:
                 hj = -hj
             if scheme == "2-point":
+                xj = x.copy()
                 xj[j] = x[j] + hj
-                dx = xj[j] - x[j]
-                J[:, j] = (np.asarray(fun(xj), dtype=float) - f0) / dx
+                plan.append(("forward", j, xj[j] - x[j], len(points)))
+                points.append(xj)
+                continue
+            xp, xm = x.copy(), x.copy()
+            xp[j] = x[j] + hj
+            xm[j] = x[j] - hj
+            if xm[j] < lb[j] or xm[j] > ub[j]:  # one-sided, 2nd order
+                xm[j] = x[j] + 2 * hj
+                plan.append(("one-sided", j, xp[j] - x[j], len(points)))
             else:
-                xp, xm = x.copy(), x.copy()
-                xp[j] = x[j] + hj
-                xm[j] = x[j] - hj
-                if xm[j] < lb[j] or xm[j] > ub[j]:  # one-sided, 2nd order
-                    xm[j] = x[j] + 2 * hj
-                    dx = xp[j] - x[j]
-                    fp = np.asarray(fun(xp), dtype=float)
-                    f2 = np.asarray(fun(xm), dtype=float)
-                    J[:, j] = (-3 * f0 + 4 * fp - f2) / (2 * dx)
-                else:
-                    dx = xp[j] - xm[j]
-                    J[:, j] = (np.asarray(fun(xp), dtype=float) -
-                               np.asarray(fun(xm), dtype=float)) / dx
+                plan.append(("central", j, xp[j] - xm[j], len(points)))
+            points += [xp, xm]
+        values = _map_points(map_fn, fun, points)
+        J = np.empty((m, n))
+        for kind, j, dx, k in plan:
+            if kind == "cs":
+                J[:, j] = np.asarray(values[k]).imag / dx
+            elif kind == "forward":
+                J[:, j] = (np.asarray(values[k], dtype=float) - f0) / dx
+            elif kind == "one-sided":
+                fp = np.asarray(values[k], dtype=float)
+                f2 = np.asarray(values[k + 1], dtype=float)
+                J[:, j] = (-3 * f0 + 4 * fp - f2) / (2 * dx)
+            else:
+                J[:, j] = (np.asarray(values[k], dtype=float) -
+                           np.asarray(values[k + 1], dtype=float)) / dx
         return J
 
     return jac
+
+
+def _map_points(map_fn: Callable[..., Any], fun: Callable[[np.ndarray], Any],
+                points: list) -> list:
+    """map_fn(fun, points) as a list, checked to hold one value per point."""
+    values = list(map_fn(fun, points))
+    if len(values) != len(points):
+        raise ValueError(f"`workers` returned {len(values)} values for {len(points)} "
+                         "points; a map-like callable must return one per item.")
+    return values
+
+
+class _Residuals:
+    """fun with its args and kwargs bound, as the finite differences call it
+    (a class, not a closure, so that a process pool can pickle it when fun
+    itself can be)."""
+
+    def __init__(self, fun: Callable[..., Any], args: Sequence[Any],
+                 kwargs: Mapping[str, Any]):
+        self.fun, self.args, self.kwargs = fun, tuple(args), dict(kwargs)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(self.fun(x, *self.args, **self.kwargs))
+
+
+class _Workers:
+    """SciPy's `workers`, as least_squares checked it: None or 1 (the
+    built-in map), a map-like callable (used as it is), or an int -1 or > 1
+    (a multiprocessing pool of that many processes, -1 = one per core,
+    until close())."""
+
+    def __init__(self, workers: Any):
+        self._pool = None
+        self.map = map
+        if callable(workers):
+            self.map = workers
+        elif workers is not None and workers != 1:
+            import multiprocessing
+            self._pool = multiprocessing.Pool(None if workers == -1 else int(workers))
+            self.map = self._pool.map
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
 
 
 def _is_sparse(J: Any) -> bool:
@@ -204,12 +265,14 @@ class _Sparsity:
 
     def finite_differences(self, fun: Callable[[np.ndarray], np.ndarray],
                            scheme: str, lb: np.ndarray, ub: np.ndarray,
-                           rel_step: Optional[float]):
+                           rel_step: Optional[float],
+                           map_fn: Callable[..., Any] = map):
         """SciPy's schemes and steps ('2-point', '3-point', 'cs'; as
         _finite_difference_jacobian takes them column by column), on groups
-        of columns that share no row (greedy colouring): one call of fun per
-        group, two for '3-point'. A row depends on one column of a group at
-        most, so each column of it may take its own kind of difference."""
+        of columns that share no row (greedy colouring): one point per
+        group, two for '3-point', all evaluated by one map_fn(fun, points).
+        A row depends on one column of a group at most, so each column of it
+        may take its own kind of difference."""
         C, m = self._csc, self.m
         color = np.empty(self.n, dtype=np.int64)
         used: list = []  # per colour, the rows its columns touch
@@ -231,13 +294,15 @@ class _Sparsity:
 
         def jac(x: np.ndarray, f0: np.ndarray) -> np.ndarray:
             h = rel_step * np.where(x >= 0, 1.0, -1.0) * np.maximum(1.0, np.abs(x))
-            out = np.empty(self.nnz)
+            points: list = []
+            plan: list = []  # per group: what combines its values
             for cols, slots in zip(columns, by_color):
                 rows, slot_cols = self.rows[slots], self.cols[slots]
                 if scheme == "cs":
                     xc = x.astype(complex)
                     xc[cols] += 1j * h[cols]
-                    out[slots] = np.asarray(fun(xc)).imag[rows] / h[slot_cols]
+                    plan.append((slots, rows, h[slot_cols], None))
+                    points.append(xc)
                     continue
                 hj = h[cols]
                 flip = (x[cols] + hj > ub[cols]) | (x[cols] + hj < lb[cols])
@@ -246,24 +311,35 @@ class _Sparsity:
                 xs[cols] = x[cols] + hj
                 dx = np.zeros(self.n)
                 dx[cols] = xs[cols] - x[cols]
-                fp = np.asarray(fun(xs), dtype=float)
+                points.append(xs)
                 if scheme == "2-point":
-                    out[slots] = (fp - f0)[rows] / dx[slot_cols]
+                    plan.append((slots, rows, dx[slot_cols], None))
                     continue
                 # Central where x − h is inside the bounds, else one-sided of
-                # second order through x + 2h; both in one call.
+                # second order through x + 2h; both in one point.
                 xm = x[cols] - hj
                 central = np.zeros(self.n, dtype=bool)
                 central[cols] = (xm >= lb[cols]) & (xm <= ub[cols])
                 xq = x.copy()
                 xq[cols] = np.where(central[cols], xm, x[cols] + 2 * hj)
-                fq = np.asarray(fun(xq), dtype=float)
+                points.append(xq)
                 span = dx.copy()
                 span[cols] = np.where(central[cols], xs[cols] - xq[cols], dx[cols])
-                c = central[slot_cols]
-                fp_s, fq_s, f0_s, span_s = fp[rows], fq[rows], f0[rows], span[slot_cols]
-                out[slots] = np.where(c, (fp_s - fq_s) / span_s,
-                                      (-3 * f0_s + 4 * fp_s - fq_s) / (2 * span_s))
+                plan.append((slots, rows, span[slot_cols], central[slot_cols]))
+            values = iter(_map_points(map_fn, fun, points))
+            out = np.empty(self.nnz)
+            for slots, rows, step, central in plan:
+                if scheme == "cs":
+                    out[slots] = np.asarray(next(values)).imag[rows] / step
+                    continue
+                fp = np.asarray(next(values), dtype=float)
+                if scheme == "2-point":
+                    out[slots] = (fp - f0)[rows] / step
+                    continue
+                fq = np.asarray(next(values), dtype=float)
+                fp_s, fq_s, f0_s = fp[rows], fq[rows], f0[rows]
+                out[slots] = np.where(central, (fp_s - fq_s) / step,
+                                      (-3 * f0_s + 4 * fp_s - fq_s) / (2 * step))
             return out
 
         return jac
@@ -396,9 +472,14 @@ def least_squares(
         compatibility (None, 'exact', 'lsmr'; tr_options empty), with no
         effect: ceres_asker solves its damped normal equations itself
         (dense, or CHOLMOD with jac_sparsity).
-    workers
-        SciPy's map-like for parallel finite differences: only None (fun
-        is called serially, under the GIL).
+    workers : None, map-like callable or int
+        SciPy's: how the finite differences' points are evaluated, as
+        ``workers(fun, points)`` once per Jacobian (e.g.
+        ``multiprocessing.Pool(4).map``, whose fun must then be picklable,
+        or ``concurrent.futures.ThreadPoolExecutor().map``). None or 1: the
+        built-in map; an int -1 or > 1: a process pool of that many (-1:
+        one per core) for this call. No effect with a callable jac. The
+        Jacobian is the same to the bit whatever evaluates the points.
 
     Returns
     -------
@@ -465,9 +546,11 @@ def least_squares(
     if tr_options:
         raise ValueError("`tr_options` (SciPy's lsmr settings) must be empty: "
                          "ceres_asker solves its steps without lsmr.")
-    if workers is not None:
-        raise ValueError("`workers` is not supported: ceres_asker calls fun "
-                         "serially (under the GIL); pass workers=None.")
+    if not (workers is None or callable(workers) or
+            (isinstance(workers, (int, np.integer)) and not isinstance(workers, bool) and
+             (workers == -1 or workers >= 1))):
+        raise ValueError("`workers` must be None, a map-like callable or an int "
+                         f"-1 or >= 1; got {workers!r}.")
 
     if np.iscomplexobj(x0):
         raise ValueError("`x0` must be real.")
@@ -523,6 +606,7 @@ def least_squares(
 
     sparsity = None
     J0 = None
+    pool = None
     if callable(jac):
         # Once at x0, as SciPy does: a sparse matrix there sets the pattern;
         # either way the solver is given it and does not ask again.
@@ -544,14 +628,19 @@ def least_squares(
                 raise ValueError("The return value of `jac` has wrong shape: "
                                  f"expected {(m, n)}, actual {J.shape}.")
             return np.ascontiguousarray(J)
-    elif sparsity is not None:
-        fd_fun = lambda x: np.asarray(fun(x, *args, **kwargs))  # noqa: E731
-        jac_wrapped = sparsity.finite_differences(
-            fd_fun, "2-point" if jac is None else jac, lb, ub, diff_step)
     else:
-        fd_fun = lambda x: np.asarray(fun(x, *args, **kwargs))  # noqa: E731
-        jac_wrapped = _finite_difference_jacobian(
-            fd_fun, "2-point" if jac is None else jac, lb, ub, diff_step)
+        # Finite differences, their points through `workers` (SciPy: only
+        # the numerical differentiation is parallel; a pool of processes is
+        # made only here, where it is used, and closed when the solve ends).
+        pool = _Workers(workers)
+        fd_fun = _Residuals(fun, args, kwargs)
+        scheme = "2-point" if jac is None else jac
+        if sparsity is not None:
+            jac_wrapped = sparsity.finite_differences(fd_fun, scheme, lb, ub, diff_step,
+                                                      pool.map)
+        else:
+            jac_wrapped = _finite_difference_jacobian(fd_fun, scheme, lb, ub, diff_step,
+                                                      pool.map)
     j0 = None
     if J0 is not None:
         j0 = sparsity.values(J0) if sparsity is not None else _dense_jacobian(J0, m, n)
@@ -582,13 +671,17 @@ def least_squares(
             j0 = j0 * column_scale
 
     nan = float("nan")
-    raw = _core.solve(
-        solve_fun, solve_jac, solve_x0, f0, solve_lb, solve_ub, loss, f_scale, method,
-        int(max_iterations), 1e9 if max_time is None else float(max_time),
-        nan if ftol is None else float(ftol), nan if xtol is None else float(xtol),
-        nan if gtol is None else float(gtol), int(verbose), int(num_threads),
-        dict(options), solve_callback,
-        None if sparsity is None else sparsity.arrays(), j0, _EvaluationLimit)
+    try:
+        raw = _core.solve(
+            solve_fun, solve_jac, solve_x0, f0, solve_lb, solve_ub, loss, f_scale, method,
+            int(max_iterations), 1e9 if max_time is None else float(max_time),
+            nan if ftol is None else float(ftol), nan if xtol is None else float(xtol),
+            nan if gtol is None else float(gtol), int(verbose), int(num_threads),
+            dict(options), solve_callback,
+            None if sparsity is None else sparsity.arrays(), j0, _EvaluationLimit)
+    finally:
+        if pool is not None:
+            pool.close()
     if scale is not None:
         raw["x"] = raw["x"] * scale
     # The initial evaluation was fun's first call (and jac's, if callable).

@@ -147,7 +147,10 @@ def test_x_scale_one_is_no_scaling():
     (dict(max_nfev=2.5), "max_nfev.*positive integer"),
     (dict(tr_solver="cg"), "tr_solver"),
     (dict(tr_options={"damp": 1.0}), "tr_options"),
-    (dict(workers=map), "workers"),
+    (dict(workers=0), "workers.*-1 or >= 1"),
+    (dict(workers=-2), "workers.*-1 or >= 1"),
+    (dict(workers="all"), "workers.*map-like callable"),
+    (dict(workers=True), "workers"),
 ])
 def test_scipy_arguments_we_cannot_honour_are_refused(kw, message):
     fun, jac, start, _ = line_problem(0, 0.3, n=50)
