@@ -57,7 +57,7 @@ def least_squares(
     x_scale: Any = ...,
     tr_solver: Optional[str] = ...,
     tr_options: Optional[Mapping[str, Any]] = ...,
-    workers: Any = ...,
+    workers: Union[None, int, Callable[[Callable[[np.ndarray], Any], Sequence[np.ndarray]], Any]] = ...,
 ) -> OptimizeResult: ...
 
 # --- problem families (_types.py, _bal.py, _colmap.py, _pose_graph.py) ---
