@@ -463,7 +463,8 @@ def timing_study(args, runner, root):
                                   "gtsam_timed_out": bool(g.get("timed_out")),
                                   "gtsam_ate": g.get("ate"),
                                   "gtsam_success": (g["ate"] <= 0.01 * a["extent"]
-                                                    if "ate" in g else None)}
+                                                    if "ate" in g else None),
+                                  "commit": git_commit(root)}
                         done[key] = result
                         with open(path, "a") as f:
                             f.write(json.dumps({"key": key, "result": result}) + "\n")
@@ -482,8 +483,18 @@ def timing_study(args, runner, root):
                f"{args.num_threads}; linear solver: {args.linear_solver}; limits: "
                f"{args.max_num_iterations} iterations, {fmt(args.max_time)} s (ASKER), "
                f"{fmt(args.gtsam_max_time)} s (GTSAM)")
+    commit = git_commit(root)
     out.append(f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
-               f"; commit: {git_commit(root)}; gtsam {gtsam_version()}")
+               f"; commit: {commit}; gtsam {gtsam_version()}")
+    # Runs resumed from timing.jsonl may come from an earlier library: say
+    # which (each run's ASKER and GTSAM times are side by side either way).
+    earlier = {}
+    for dataset, *_, r in rows:
+        if r.get("commit", "unrecorded") != commit:
+            earlier.setdefault(r.get("commit", "unrecorded"), set()).add(dataset)
+    for c, names in sorted(earlier.items()):
+        out.append(f"- runs resumed from an earlier run, library at {c}: "
+                   f"{', '.join(sorted(names))}")
     out.append("")
     out.append("Per cell (median over the seeds): ASKER's seconds (median of its "
                f"{args.repeats} runs per seed), GTSAM's, and the ratio per seed; ✓/✗ = "

@@ -1,12 +1,17 @@
-// The direct reduced solver (reduced_system_cholmod.cc): its solve, and
-// that CHOLMOD's own OpenMP loops use no more threads than it was given.
+// The direct reduced solver (reduced_system_cholmod.cc): its solve, that
+// CHOLMOD's own OpenMP loops use no more threads than it was given, and that
+// factoring its own permuted copy gives CHOLMOD's own step to the last bit.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "ceres_asker/internal/reduced_system_solver.h"
+#include "cholmod.h"
 #include "gtest/gtest.h"
 
 namespace ceres_asker {
@@ -115,6 +120,118 @@ TEST(CholmodReducedSolver, RefusesAMatrixThatIsNotPositiveDefinite) {
   std::string message;
   EXPECT_FALSE(solver->Solve(&message));
   EXPECT_NE(message.find("not positive definite"), std::string::npos) << message;
+}
+
+// A sparse reduced system: num_blocks blocks of size 3 on a chain (block b
+// coupled to b - 1, as odometry couples poses) plus num_extra random
+// couplings of distant blocks (loop closures), values random but
+// diagonally dominant.
+struct SparseSystem {
+  SparseSystem(int num_blocks, int num_extra, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<std::set<int>> above(num_blocks);  // above[b]: rows a < b
+    for (int b = 1; b < num_blocks; ++b) above[b].insert(b - 1);
+    std::uniform_int_distribution<int> pick(0, num_blocks - 1);
+    for (int e = 0; e < num_extra; ++e) {
+      const int a = pick(rng), b = pick(rng);
+      if (std::abs(a - b) > 1) above[std::max(a, b)].insert(std::min(a, b));
+    }
+    colptr.push_back(0);
+    for (int b = 0; b < num_blocks; ++b) {
+      param.push_back(b);
+      offset.push_back(3 * b);
+      size.push_back(3);
+      block_col_start.push_back(static_cast<int>(block_rows.size()));
+      for (int a : above[b]) block_rows.push_back(a);
+      block_rows.push_back(b);
+      const int column_rows = 3 * static_cast<int>(above[b].size() + 1);
+      for (int c = 0; c < 3; ++c) colptr.push_back(colptr.back() + column_rows);
+    }
+    block_col_start.push_back(static_cast<int>(block_rows.size()));
+    std::uniform_real_distribution<double> value(-1.0, 1.0);
+    values.resize(colptr.back());
+    rows.resize(colptr.back());
+    for (int b = 0; b < num_blocks; ++b) {
+      for (int c = 0; c < 3; ++c) {
+        const int k = 3 * b + c;
+        int at = colptr[k];
+        for (int q = block_col_start[b]; q < block_col_start[b + 1]; ++q) {
+          for (int r = 0; r < 3; ++r, ++at) {
+            rows[at] = 3 * block_rows[q] + r;
+            values[at] = rows[at] == k ? 20.0 : value(rng);
+          }
+        }
+      }
+    }
+    for (int k = 0; k < 3 * num_blocks; ++k) rhs.push_back(value(rng));
+  }
+  ReducedSystemStructure structure() const {
+    return {param, offset, size, colptr, block_col_start, block_rows};
+  }
+  std::vector<int> param, offset, size, colptr, block_col_start, block_rows, rows;
+  std::vector<double> values, rhs;
+};
+
+// CHOLMOD left to permute the matrix itself in its factorisation (what the
+// solver did before it factored its own permuted copy), with the solver's
+// settings: the solution, and whether the factor was supernodal.
+std::vector<double> CholmodsOwnSolve(const SparseSystem& system, bool* supernodal) {
+  cholmod_common common;
+  cholmod_start(&common);
+  common.print = 0;
+  common.nmethods = 1;
+  common.method[0].ordering = CHOLMOD_AMD;
+  common.postorder = 1;
+  const int n = static_cast<int>(system.rhs.size());
+  const int nnz = static_cast<int>(system.values.size());
+  cholmod_sparse* a = cholmod_allocate_sparse(n, n, nnz, 1, 1, 1, CHOLMOD_REAL, &common);
+  std::copy(system.colptr.begin(), system.colptr.end(), static_cast<int*>(a->p));
+  std::copy(system.rows.begin(), system.rows.end(), static_cast<int*>(a->i));
+  std::copy(system.values.begin(), system.values.end(), static_cast<double*>(a->x));
+  cholmod_dense* b = cholmod_zeros(n, 1, CHOLMOD_REAL, &common);
+  std::copy(system.rhs.begin(), system.rhs.end(), static_cast<double*>(b->x));
+  cholmod_factor* l = cholmod_analyze(a, &common);
+  cholmod_factorize(a, l, &common);
+  *supernodal = l->is_super;
+  cholmod_dense* x = cholmod_solve(CHOLMOD_A, l, b, &common);
+  std::vector<double> solution(static_cast<double*>(x->x), static_cast<double*>(x->x) + n);
+  cholmod_free_dense(&x, &common);
+  cholmod_free_dense(&b, &common);
+  cholmod_free_factor(&l, &common);
+  cholmod_free_sparse(&a, &common);
+  cholmod_finish(&common);
+  return solution;
+}
+
+TEST(CholmodReducedSolver, GivesCholmodsOwnStepToTheLastBit) {
+  // A chain alone gives a simplicial factor, many couplings a supernodal
+  // one; CHOLMOD's choice is checked below so that both forms are covered.
+  std::set<bool> forms;
+  for (const auto& [blocks, extra] : {std::pair<int, int>{200, 0}, {200, 20},
+                                      {150, 400}, {60, 1500}}) {
+    for (unsigned seed = 1; seed <= 2; ++seed) {
+      SCOPED_TRACE(::testing::Message() << blocks << " blocks, " << extra
+                                        << " couplings, seed " << seed);
+      const SparseSystem system(blocks, extra, seed);
+      bool supernodal = false;
+      const std::vector<double> expected = CholmodsOwnSolve(system, &supernodal);
+      forms.insert(supernodal);
+      std::string error;
+      auto solver = CreateReducedSystemSolver(system.structure(), nullptr, 1, &error);
+      ASSERT_NE(solver, nullptr) << error;
+      // Twice: the second Solve() must not depend on what the first left.
+      for (int repeat = 0; repeat < 2; ++repeat) {
+        std::copy(system.values.begin(), system.values.end(), solver->values());
+        std::copy(system.rhs.begin(), system.rhs.end(), solver->rhs());
+        std::string message;
+        ASSERT_TRUE(solver->Solve(&message)) << message;
+        for (size_t k = 0; k < expected.size(); ++k) {
+          ASSERT_EQ(solver->solution()[k], expected[k]) << "unknown " << k;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(forms.size(), 2u) << "not both simplicial and supernodal factors";
 }
 
 }  // namespace

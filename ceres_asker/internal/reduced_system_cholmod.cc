@@ -3,8 +3,24 @@
 // own array, factored by CHOLMOD. The pattern is fixed for the problem's
 // life, so its symbolic analysis (ordering, supernodes) is done once here
 // and every Solve() is a numeric factorisation and two triangular solves.
+//
+// CHOLMOD copies a matrix it is to factor in a fill-reducing order: every
+// cholmod_factorize of it allocates PAPᵀ (two transposes for a simplicial
+// factor) and frees it again, page faults included (perf on a 400-pose 3-D
+// graph: cholmod_transpose_sym and its faults, 14 % of the process's
+// samples). So the analysis here also builds PAPᵀ itself, once,
+// in the layout CHOLMOD factors without a copy (lower for a supernodal
+// factor, upper for a simplicial one), with a map from its entries to the
+// caller's values, and factors it in the natural order with the same
+// supernodes; a Solve() then gathers the values (no allocation) and
+// permutes the right-hand side and solution. The arithmetic is CHOLMOD's
+// own on the same matrix, so the step is the same to the last bit
+// (tests/reduced_system_cholmod_test.cc).
 #include <algorithm>
+#include <numeric>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -35,7 +51,9 @@ class CholmodReducedSolver : public ReducedSystemSolver {
     cholmod_free_dense(&work_y_, &common_);
     cholmod_free_dense(&solution_, &common_);
     cholmod_free_dense(&rhs_, &common_);
+    cholmod_free_dense(&permuted_rhs_, &common_);
     cholmod_free_factor(&factor_, &common_);
+    cholmod_free_sparse(&permuted_, &common_);
     cholmod_free_sparse(&matrix_, &common_);
     cholmod_finish(&common_);
   }
@@ -49,11 +67,17 @@ class CholmodReducedSolver : public ReducedSystemSolver {
   double* rhs() override { return static_cast<double*>(rhs_->x); }
   bool Solve(std::string* message) override;
   const double* solution() const override {
-    return static_cast<const double*>(solution_->x);
+    return permuted_ != nullptr ? solution_values_.data()
+                                : static_cast<const double*>(solution_->x);
   }
   int num_iterations() const override { return num_iterations_; }
 
  private:
+  // Builds PAPᵀ for the analysed factor_ and replaces factor_ by the
+  // natural-order analysis of it. Leaves everything as it was (Solve() then
+  // lets CHOLMOD permute) if that analysis does not give the same factor.
+  void FactorWithoutCopy();
+
   const int size_;
   const int num_threads_;
   cholmod_common common_;
@@ -65,6 +89,15 @@ class CholmodReducedSolver : public ReducedSystemSolver {
   cholmod_dense* work_y_ = nullptr;
   cholmod_dense* work_e_ = nullptr;
   int num_iterations_ = 0;
+
+  // PAPᵀ (null: CHOLMOD permutes matrix_ itself in every factorisation),
+  // which of matrix_'s values its value k is (source_[k]), and the order:
+  // row and column k of PAPᵀ are row and column perm_[k] of the caller's.
+  cholmod_sparse* permuted_ = nullptr;
+  std::vector<int> source_;
+  std::vector<int> perm_;
+  cholmod_dense* permuted_rhs_ = nullptr;
+  std::vector<double> solution_values_;
 };
 
 bool CholmodReducedSolver::Analyse(const ReducedSystemStructure& structure,
@@ -100,7 +133,95 @@ bool CholmodReducedSolver::Analyse(const ReducedSystemStructure& structure,
     *error = "CHOLMOD could not analyse the reduced matrix";
     return false;
   }
+  FactorWithoutCopy();
   return true;
+}
+
+void CholmodReducedSolver::FactorWithoutCopy() {
+  const int n = size_;
+  const int nnz = static_cast<int>(matrix_->nzmax);
+  if (factor_->Perm == nullptr) return;
+  const int* perm = static_cast<const int*>(factor_->Perm);
+  std::vector<int> order(perm, perm + n);
+  std::vector<int> position(n);
+  for (int k = 0; k < n; ++k) position[order[k]] = k;
+  // cholmod_super_numeric reads the lower triangle by columns, the
+  // simplicial cholmod_rowfac the upper one: the forms CHOLMOD itself would
+  // make of a permuted matrix, and the ones it factors as they are.
+  const bool lower = factor_->is_super;
+  const int* p = static_cast<const int*>(matrix_->p);
+  const int* rows = static_cast<const int*>(matrix_->i);
+  // The caller's diagonal blocks are stored in full; CHOLMOD reads their
+  // upper triangle only, and so does the copy (the rest maps nowhere).
+  std::vector<std::pair<int, int>> entries;  // (new column, new row)
+  std::vector<int> from;                     // the caller's value index
+  std::vector<int> colptr(n + 1, 0);
+  for (int j = 0; j < n; ++j) {
+    for (int k = p[j]; k < p[j + 1]; ++k) {
+      if (rows[k] > j) continue;
+      const int a = position[rows[k]];
+      const int b = position[j];
+      entries.push_back(lower ? std::make_pair(std::min(a, b), std::max(a, b))
+                              : std::make_pair(std::max(a, b), std::min(a, b)));
+      from.push_back(k);
+      ++colptr[entries.back().first + 1];
+    }
+  }
+  std::partial_sum(colptr.begin(), colptr.end(), colptr.begin());
+  const int stored = static_cast<int>(entries.size());
+  // Within a column, rows ascending (CHOLMOD's sorted form).
+  std::vector<int> by_place(stored);
+  std::iota(by_place.begin(), by_place.end(), 0);
+  std::sort(by_place.begin(), by_place.end(),
+            [&](int u, int v) { return entries[u] < entries[v]; });
+  cholmod_sparse* permuted = cholmod_allocate_sparse(
+      n, n, stored, /*sorted=*/1, /*packed=*/1, lower ? -1 : 1, CHOLMOD_REAL, &common_);
+  if (permuted == nullptr) return;
+  std::copy(colptr.begin(), colptr.end(), static_cast<int*>(permuted->p));
+  int* new_rows = static_cast<int*>(permuted->i);
+  std::vector<int> source(stored);
+  for (int place = 0; place < stored; ++place) {
+    new_rows[place] = entries[by_place[place]].second;
+    source[place] = from[by_place[place]];
+  }
+  std::fill_n(static_cast<double*>(permuted->x), stored, 0.0);
+
+  // The same elimination tree and supernodes, in the natural order: no
+  // ordering and no postorder (the order is already postordered).
+  const int saved_ordering = common_.method[0].ordering;
+  const int saved_postorder = common_.postorder;
+  common_.method[0].ordering = CHOLMOD_NATURAL;
+  common_.postorder = 0;
+  cholmod_factor* natural = cholmod_analyze(permuted, &common_);
+  common_.method[0].ordering = saved_ordering;
+  common_.postorder = saved_postorder;
+  cholmod_dense* permuted_rhs = cholmod_zeros(n, 1, CHOLMOD_REAL, &common_);
+  bool same = natural != nullptr && permuted_rhs != nullptr &&
+              natural->ordering == CHOLMOD_NATURAL &&
+              natural->is_super == factor_->is_super;
+  if (same && natural->is_super) {
+    same = natural->nsuper == factor_->nsuper && natural->xsize == factor_->xsize &&
+           std::equal(static_cast<const int*>(factor_->super),
+                      static_cast<const int*>(factor_->super) + factor_->nsuper + 1,
+                      static_cast<const int*>(natural->super));
+  } else if (same) {
+    same = std::equal(static_cast<const int*>(factor_->ColCount),
+                      static_cast<const int*>(factor_->ColCount) + n,
+                      static_cast<const int*>(natural->ColCount));
+  }
+  if (!same) {
+    cholmod_free_factor(&natural, &common_);
+    cholmod_free_dense(&permuted_rhs, &common_);
+    cholmod_free_sparse(&permuted, &common_);
+    return;
+  }
+  cholmod_free_factor(&factor_, &common_);
+  factor_ = natural;
+  permuted_ = permuted;
+  permuted_rhs_ = permuted_rhs;
+  source_ = std::move(source);
+  perm_ = std::move(order);
+  solution_values_.assign(n, 0.0);
 }
 
 // CHOLMOD as SuiteSparse 5 builds it (Debian 12's libcholmod3) runs loops
@@ -128,7 +249,19 @@ void WithThreadLimit(int limit, const Call& call) {
 
 bool CholmodReducedSolver::Solve(std::string* message) {
   cholmod_common* cc = &common_;
-  WithThreadLimit(num_threads_, [&] { cholmod_factorize(matrix_, factor_, cc); });
+  cholmod_sparse* matrix = matrix_;
+  cholmod_dense* rhs = rhs_;
+  if (permuted_ != nullptr) {
+    const double* from = static_cast<const double*>(matrix_->x);
+    double* to = static_cast<double*>(permuted_->x);
+    for (size_t k = 0; k < source_.size(); ++k) to[k] = from[source_[k]];
+    const double* b = static_cast<const double*>(rhs_->x);
+    double* pb = static_cast<double*>(permuted_rhs_->x);
+    for (int k = 0; k < size_; ++k) pb[k] = b[perm_[k]];
+    matrix = permuted_;
+    rhs = permuted_rhs_;
+  }
+  WithThreadLimit(num_threads_, [&] { cholmod_factorize(matrix, factor_, cc); });
   cholmod_factor* L = factor_;
   size_t minor = L->minor;
   if (!L->is_super && !L->is_ll && cc->status == CHOLMOD_OK) {
@@ -151,12 +284,16 @@ bool CholmodReducedSolver::Solve(std::string* message) {
     return false;
   }
   if (cc->status != CHOLMOD_OK ||
-      !cholmod_solve2(CHOLMOD_A, factor_, rhs_, nullptr, &solution_, nullptr,
+      !cholmod_solve2(CHOLMOD_A, factor_, rhs, nullptr, &solution_, nullptr,
                       &work_y_, &work_e_, cc)) {
     if (message != nullptr) {
       *message = "CHOLMOD failed with status " + std::to_string(cc->status);
     }
     return false;
+  }
+  if (permuted_ != nullptr) {
+    const double* y = static_cast<const double*>(solution_->x);
+    for (int k = 0; k < size_; ++k) solution_values_[perm_[k]] = y[k];
   }
   num_iterations_ = 1;
   return true;
