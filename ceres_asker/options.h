@@ -54,6 +54,21 @@ enum class ScaleHandling {
   kExplicitBlocks,
 };
 
+/// How λ damps each tangent coordinate of a step (every method but kCeres).
+enum class DampingScaling {
+  /// λ on every coordinate: the paper's λI (with relative_damping_floor).
+  kIdentity,
+  /// λ·d_k on coordinate k, where d_k is the largest squared norm of
+  /// column k of the model Jacobian (√w-weighted, as the step's normal
+  /// matrix has it) seen so far in the run, 1 for a column that was zero at
+  /// the start: Moré's scaling (MINPACK's lmder, SciPy's x_scale='jac'). The
+  /// steps are then the same whatever units the parameters are in. Only the
+  /// native step solver has it; Options::IsValid refuses it otherwise, and
+  /// a problem whose steps would fall back to Ceres' solvers fails with a
+  /// message saying so.
+  kJacobianColumnNorms,
+};
+
 /// What solves the linear system of each step (every method but kCeres;
 /// with ScaleHandling::kExplicitBlocks it is always kCeres).
 enum class StepLinearSolver {
@@ -80,6 +95,7 @@ enum class StepLinearSolver {
 
 const char* MethodToString(Method method);
 const char* StepLinearSolverToString(StepLinearSolver type);
+const char* DampingScalingToString(DampingScaling scaling);
 /// Accepts "asker", "irls", "gnc", "moo" (or "lm_moo"), "mhq", "ceres".
 bool StringToMethod(const std::string& name, Method* method);
 
@@ -281,6 +297,11 @@ struct Options {
   /// Trafalgar-21 (asker-method.md §10 setting): 1e-10 still fails in 98 of
   /// 100 iterations, 1e-8 in none. 0 gives exactly λI.
   double relative_damping_floor = 1e-8;
+
+  /// See DampingScaling. With kJacobianColumnNorms λ is relative to the
+  /// problem's own curvature, so the λ floor above does not adapt (it
+  /// exists because λI is not scale invariant).
+  DampingScaling damping_scaling = DampingScaling::kIdentity;
 
   /// How many times one iteration may raise λ after failed linear solves
   /// before the run stops with FAILURE.

@@ -137,6 +137,8 @@ struct Summary {
   std::vector<RobustBlockState> robust_blocks;
 
   ScaleHandling scale_handling = ScaleHandling::kEliminated;
+  /// Options::damping_scaling of the run.
+  DampingScaling damping_scaling = DampingScaling::kIdentity;
   ceres::LinearSolverType linear_solver_type_given = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::LinearSolverType linear_solver_type_used = ceres::SPARSE_NORMAL_CHOLESKY;
   /// What solved the steps' linear systems (see Options::step_linear_solver).

@@ -28,6 +28,7 @@ ceres_asker_add_test(thread_pool_test thread_pool_test.cc)
 ceres_asker_add_test(reduced_system_cholmod_test reduced_system_cholmod_test.cc
                      LIBS SuiteSparse::CHOLMOD)
 ceres_asker_add_test(options_test options_test.cc)
+ceres_asker_add_test(damping_scaling_test damping_scaling_test.cc)
 ceres_asker_add_test(smooth_truncated_loss_test smooth_truncated_loss_test.cc)
 ceres_asker_add_test(cooperative_step_test cooperative_step_test.cc)
 ceres_asker_add_test(restoration_test restoration_test.cc)

@@ -93,6 +93,10 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{"final_irls_iterations", [](Options* o) { o->final_irls_iterations = -2; }, "-2"},
         InvalidCase{"final_scale_halvings", [](Options* o) { o->final_scale_halvings = -1; }, "-1"},
         InvalidCase{"relative_damping_floor", [](Options* o) { o->relative_damping_floor = 2; }, "2"},
+        InvalidCase{"damping_scaling", [](Options* o) {
+                      o->damping_scaling = DampingScaling::kJacobianColumnNorms;
+                      o->method = Method::kCeres;
+                    }, "jacobian_column_norms"},
         InvalidCase{"restoration_grid_size", [](Options* o) { o->restoration_grid_size = 1; }, "1"},
         InvalidCase{"restoration_max_gamma", [](Options* o) { o->restoration_max_gamma = 3; }, "3"},
         InvalidCase{"constraint_tolerance", [](Options* o) { o->constraint_tolerance = -1; }, "-1"},

@@ -459,6 +459,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       // overwrite the Jacobians.
       const bool damping_dominated = lambda <= lambda_floor &&
                                      !step_solver_.explicit_scales() &&
+                                     options_.damping_scaling == DampingScaling::kIdentity &&
                                      DampingShareOfStep(lambda) > 1.0;
       double trial_f = 0.0, trial_h = 0.0;
       bool acceptable = EvaluateTrial();

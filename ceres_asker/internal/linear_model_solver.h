@@ -60,6 +60,10 @@ class LinearModelSolver {
   virtual bool native() const = 0;
   // Linear-solver iterations of the last Solve(), as Ceres counts them.
   virtual int last_linear_solver_iterations() const = 0;
+  // From the next Solve() on, damps coordinate k by λ·d_k
+  // (Options::DampingScaling::kJacobianColumnNorms). False if this solver
+  // cannot (Ceres' solvers on the shadow problem damp by their own rule).
+  virtual bool ScaleDampingByColumnNorms() { return false; }
 
   // max |∇| of the model at the linearisation where the last Solve()
   // failed (∞ if not known): StepSolver takes a refused step at a

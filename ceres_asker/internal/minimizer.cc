@@ -39,6 +39,16 @@ Minimizer::Minimizer(const Options& options, ceres::Problem* problem,
   summary_->step_linear_solver_used = step_solver_.native()
                                           ? StepLinearSolver::kNative
                                           : StepLinearSolver::kCeres;
+  if (options.damping_scaling == DampingScaling::kJacobianColumnNorms &&
+      !step_solver_.ScaleDampingByColumnNorms()) {
+    setup_error_ =
+        "Options::damping_scaling = jacobian_column_norms needs the native step "
+        "solver, and this problem's steps are solved by Ceres' linear solvers "
+        "(Summary::step_linear_solver_used; the native one takes "
+        "SPARSE_SCHUR, DENSE_SCHUR, SPARSE_NORMAL_CHOLESKY, "
+        "DENSE_NORMAL_CHOLESKY, ITERATIVE_SCHUR and CGNR with its "
+        "preconditioners, and no SUBSET preconditioner).";
+  }
   summary_->iterations.reserve(options.max_num_iterations + 1);
   final_scales_.assign(data_.num_robust(), 0.0);
   summary_->preprocessor_time_in_seconds = SecondsSince(start_);
@@ -174,6 +184,10 @@ bool Minimizer::ComputeStepRaisingLambda(
 }
 
 bool Minimizer::Start() {
+  if (!setup_error_.empty()) {
+    SetTermination(ceres::FAILURE, setup_error_ + " The parameters are unchanged.");
+    return false;
+  }
   data_.SaveState(&state_);
   std::string error;
   const auto t = std::chrono::steady_clock::now();

@@ -91,6 +91,8 @@ class Minimizer {
   double best_cost_ = 0.0;
   double current_cost_ = 0.0;      // Ψ at the current iterate
   bool terminated_ = false;
+  // Why the run cannot start (set by the constructor; Start() reports it).
+  std::string setup_error_;
   std::vector<double> final_scales_;  // per robust block, for the summary
 
  private:

@@ -234,7 +234,13 @@ bool NormalEquationsSolver::EliminateBlock(int e, double lambda, double floor,
     if constexpr (!kFixed) {
       for (int c = 0; c < r; ++c) E[c * n + r] = E[r * n + c];
     }
-    E[r * n + r] += std::max(lambda, floor * E[r * n + r]);
+    const double damping =
+        scale_damping_
+            ? lambda * UpdateDampingScale(
+                           E[r * n + r],
+                           &eliminated_damping_scale_[e_vector_offset_[e] + r])
+            : lambda;
+    E[r * n + r] += std::max(damping, floor * E[r * n + r]);
   }
   if (!InvertPositiveDefinite<kE>(E, n, s->inverse.data())) return false;
 
@@ -448,6 +454,13 @@ bool NormalEquationsSolver::Eliminate(int e, double lambda, double floor,
   return EliminateBlock<0, 0, 0>(e, lambda, floor, s);
 }
 
+void NormalEquationsSolver::ScaleDampingByColumnNorms() {
+  scale_damping_ = true;
+  damping_scales_set_ = false;
+  reduced_damping_scale_.assign(reduced_size_, 0.0);
+  eliminated_damping_scale_.assign(e_vectors_.size(), 0.0);
+}
+
 bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
                                   std::vector<BlockModel>* models,
                                   double lambda, double relative_damping_floor,
@@ -542,13 +555,17 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
         // The diagonal entry sits in column k at the diagonal block's row
         // offset, which is the last block of the column.
         double* column = total->values + colptr_[k + 1] - f_size_[b];
-        const double d =
-            std::max(lambda, relative_damping_floor * total->column_norms[k]);
+        const double c_k = total->column_norms[k];
+        const double damping =
+            scale_damping_ ? lambda * UpdateDampingScale(c_k, &reduced_damping_scale_[k])
+                           : lambda;
+        const double d = std::max(damping, relative_damping_floor * c_k);
         column[c] += d;
         if (iterative_) damping_[k] = d;
         rhs[k] = total->schur_rhs[k] - total->gradient[k];
       }
     }
+    damping_scales_set_ = scale_damping_;
     const bool solved = reduced_solver_->Solve(message);
     last_iterations_ = reduced_solver_->num_iterations();
     if (!solved) return false;
@@ -559,6 +576,7 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
                 tangent_delta + q.tangent_offset);
     }
   } else {
+    damping_scales_set_ = scale_damping_;
     last_iterations_ = 0;
   }
 

@@ -104,6 +104,13 @@ class NormalEquationsSolver {
              double* tangent_delta, double* gradient_max_norm,
              std::string* message);
 
+  // From the next Solve() on, coordinate k is damped by max(λ·d_k,
+  // relative_damping_floor·c_k) instead of max(λ, …), where c_k is the
+  // squared norm of column k of the model Jacobian and d_k the largest c_k
+  // of this and the earlier Solve() calls (1 where the first c_k was 0):
+  // Options::DampingScaling::kJacobianColumnNorms.
+  void ScaleDampingByColumnNorms();
+
   int num_eliminated_blocks() const { return static_cast<int>(e_size_.size()); }
   // The size of the system CHOLMOD factors (or conjugate gradients solve).
   int reduced_size() const { return reduced_size_; }
@@ -259,6 +266,17 @@ class NormalEquationsSolver {
   IterativeOptions iterative_options_;
   bool diagonal_schur_correction_ = true;
   std::vector<double> damping_;
+  // ScaleDampingByColumnNorms: d_k of the reduced coordinates and of the
+  // eliminated blocks' (in e_vectors_' layout), and whether a Solve() has
+  // set them yet.
+  bool scale_damping_ = false;
+  bool damping_scales_set_ = false;
+  std::vector<double> reduced_damping_scale_, eliminated_damping_scale_;
+  // d_k from the column's squared norm c (see ScaleDampingByColumnNorms).
+  double UpdateDampingScale(double c, double* d) const {
+    *d = damping_scales_set_ ? std::max(*d, c) : (c > 0.0 ? c : 1.0);
+    return *d;
+  }
   int max_rows_per_eliminated_ = 0;
   // Threads of the products (see IterativeOptions).
   int product_threads_ = 1;

@@ -49,6 +49,14 @@ const char* MethodToString(Method method) {
   return "unknown";
 }
 
+const char* DampingScalingToString(DampingScaling scaling) {
+  switch (scaling) {
+    case DampingScaling::kIdentity: return "identity";
+    case DampingScaling::kJacobianColumnNorms: return "jacobian_column_norms";
+  }
+  return "unknown";
+}
+
 const char* StepLinearSolverToString(StepLinearSolver type) {
   switch (type) {
     case StepLinearSolver::kNative: return "native";
@@ -162,6 +170,21 @@ bool Options::IsValid(std::string* error) const {
           "moo_cosine_threshold", moo_cosine_threshold, "in [-1, 1]");
   for (size_t k = 0; k < callbacks.size(); ++k) {
     v.Check(callbacks[k] != nullptr, "callbacks", "[null entry]", "non-null");
+  }
+  if (damping_scaling == DampingScaling::kJacobianColumnNorms) {
+    // Ceres' linear solvers damp by their own rule (Method::kCeres: its
+    // Levenberg–Marquardt's diag(JᵀJ); the shadow problem: this one's λ).
+    v.Check(method != Method::kCeres, "damping_scaling",
+            DampingScalingToString(damping_scaling),
+            "kIdentity with Method::kCeres (Ceres damps by its own rule: "
+            "solver_options.jacobi_scaling)");
+    v.Check(step_linear_solver == StepLinearSolver::kNative, "damping_scaling",
+            DampingScalingToString(damping_scaling),
+            "kIdentity unless step_linear_solver = kNative");
+    v.Check(method != Method::kAsker ||
+                scale_handling == ScaleHandling::kEliminated,
+            "damping_scaling", DampingScalingToString(damping_scaling),
+            "kIdentity with ScaleHandling::kExplicitBlocks (whose steps Ceres solves)");
   }
   if (!v.ok()) return false;
   std::string ceres_error;

@@ -85,6 +85,7 @@ void Solve(const Options& options, ceres::Problem* problem, Summary* summary) {
   *summary = Summary();
   summary->method = options.method;
   summary->scale_handling = options.scale_handling;
+  summary->damping_scaling = options.damping_scaling;
   summary->linear_solver_type_given = options.solver_options.linear_solver_type;
   summary->linear_solver_type_used = options.solver_options.linear_solver_type;
   summary->num_threads_given = options.solver_options.num_threads;

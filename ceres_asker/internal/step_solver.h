@@ -83,6 +83,8 @@ class StepSolver {
   }
   // Whether ceres_asker's own normal equations compute the steps.
   bool native() const { return linear_solver_->native(); }
+  // See LinearModelSolver::ScaleDampingByColumnNorms.
+  bool ScaleDampingByColumnNorms() { return linear_solver_->ScaleDampingByColumnNorms(); }
   // Linear-solver iterations of the last Compute() (conjugate gradients'
   // for an inexact step, 1 for a direct one), as Ceres counts them.
   int last_linear_solver_iterations() const {

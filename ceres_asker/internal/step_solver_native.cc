@@ -30,6 +30,10 @@ class NativeLinearModelSolver final : public LinearModelSolver {
   }
   bool takes_modeler() const override { return true; }
   bool native() const override { return true; }
+  bool ScaleDampingByColumnNorms() override {
+    equations_->ScaleDampingByColumnNorms();
+    return true;
+  }
   int last_linear_solver_iterations() const override {
     return equations_->last_linear_solver_iterations();
   }

@@ -69,6 +69,10 @@ std::string Summary::FullReport() const {
   if (method != Method::kCeres) {
     out += Format("%-28s %-18s %s\n", "Step linear algebra", "",
                   StepLinearSolverToString(step_linear_solver_used));
+    out += Format("%-28s %s\n", "Damping",
+                  damping_scaling == DampingScaling::kIdentity
+                      ? "lambda I"
+                      : "lambda diag(max column norms^2)");
   }
   out += Format("%-28s %-18d %d\n", "Threads", num_threads_given,
                 num_threads_used);

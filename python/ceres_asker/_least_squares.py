@@ -443,8 +443,11 @@ def least_squares(
         restoration_grid_size, restoration_max_gamma, constraint_tolerance,
         max_relative_block_step, relative_damping_floor,
         max_linear_solver_failures, irls_initial_lambda, irls_min_lambda,
-        gnc_levels, moo_cosine_threshold, half_h_in_step, and
-        linear_solver_type (a Ceres name such as 'DENSE_QR').
+        gnc_levels, moo_cosine_threshold, half_h_in_step,
+        damping_scaling ('identity' or 'jacobian_column_norms'; x_scale='jac'
+        sets the latter), and linear_solver_type (a Ceres name such as
+        'DENSE_QR'; DENSE_QR's steps are Ceres' own, which cannot take
+        damping_scaling).
     jac_sparsity : array_like or scipy.sparse matrix (m, n), or None
         Which entries of the Jacobian may be nonzero (SciPy's argument). The
         problem is then built sparse: columns with the same rows form one
@@ -462,11 +465,16 @@ def least_squares(
         twice) is not made. One more call is made, and counted, only if the
         best iterate's residuals are no longer cached then. None: no limit
         but max_iterations (SciPy's default is 100 n).
-    x_scale : None, float or array_like (n,) > 0
+    x_scale : None, float, array_like (n,) > 0 or 'jac'
         SciPy's characteristic scale of each variable: the problem is solved
         in xs = x / x_scale, so λ's damping (λ·I in xs) is shaped by it, as
-        SciPy's trust region is. None or 1: no scaling. 'jac' (SciPy's
-        iterative scaling from the Jacobian's columns) is not supported.
+        SciPy's trust region is. None or 1: no scaling. 'jac': SciPy's
+        iterative scaling, x_scale_k = 1 / (the largest norm of the
+        Jacobian's column k so far); ceres_asker's methods then damp
+        coordinate k by λ times its largest squared column norm (the
+        option damping_scaling='jacobian_column_norms'), so the iterates do
+        not depend on the units of x. method='ceres' ignores it: Ceres'
+        Levenberg–Marquardt scales its damping by diag(JᵀJ) anyway.
     tr_solver, tr_options
         SciPy's choice of trust-region subproblem solver: accepted for
         compatibility (None, 'exact', 'lsmr'; tr_options empty), with no
@@ -567,7 +575,11 @@ def least_squares(
         raise ValueError(f"`x0` must be finite; x0[{bad}] = {x0[bad]}.")
     n = x0.size
 
-    scale = _prepare_x_scale(x_scale, n)
+    jac_scale = isinstance(x_scale, str) and x_scale == "jac"
+    scale = None if jac_scale else _prepare_x_scale(x_scale, n)
+    if jac_scale and method != "ceres":
+        options = dict(options)
+        options.setdefault("damping_scaling", "jacobian_column_norms")
     lb, ub = _prepare_bounds(bounds, n)
     if lb.shape != x0.shape or ub.shape != x0.shape:
         raise ValueError("Inconsistent shapes between bounds and `x0`.")
@@ -709,9 +721,8 @@ def _prepare_x_scale(x_scale: Any, n: int) -> Optional[np.ndarray]:
     if x_scale is None:
         return None
     if isinstance(x_scale, str):
-        raise ValueError("`x_scale` must be None, a positive number or an array of "
-                         f"them; got {x_scale!r} ('jac', SciPy's iterative scaling, "
-                         "is not supported).")
+        raise ValueError("`x_scale` must be None, 'jac', a positive number or an "
+                         f"array of them; got {x_scale!r}.")
     try:
         scale = np.asarray(x_scale, dtype=float)
     except (TypeError, ValueError):

@@ -261,6 +261,16 @@ void ApplyOptions(const py::dict& extra, ceres_asker::Options* o) {
       o->*(i->second) = py::cast<int>(value);
     } else if (auto b = bools.find(key); b != bools.end()) {
       o->*(b->second) = py::cast<bool>(value);
+    } else if (key == "damping_scaling") {
+      const std::string name = py::cast<std::string>(value);
+      if (name == "identity") {
+        o->damping_scaling = ceres_asker::DampingScaling::kIdentity;
+      } else if (name == "jacobian_column_norms") {
+        o->damping_scaling = ceres_asker::DampingScaling::kJacobianColumnNorms;
+      } else {
+        throw py::value_error("options['damping_scaling'] = '" + name +
+                              "': must be 'identity' or 'jacobian_column_norms'.");
+      }
     } else if (key == "linear_solver_type") {
       const std::string name = py::cast<std::string>(value);
       if (!ceres::StringToLinearSolverType(name,

@@ -114,6 +114,51 @@ def test_x_scale_solves_the_problem_in_the_scaled_variables(method):
     assert not np.allclose(plain.x / S, in_u.x, rtol=1e-6)
 
 
+@pytest.mark.parametrize("method", ["asker", "irls"])
+@pytest.mark.parametrize("sparse", [False, True])
+def test_x_scale_jac_makes_the_iterates_independent_of_the_units(method, sparse):
+    # SciPy's iterative scaling: the badly scaled problem in x = S u runs
+    # as the well-scaled one in u, without the caller knowing S.
+    fun, jac, start, truth = line_problem(2, 0.45, n=300)
+    kw = {"jac_sparsity": np.ones((300, 2))} if sparse else {}
+    in_u = ceres_asker.least_squares(fun, start, jac=jac, loss="smooth_truncated",
+                                     method=method, x_scale="jac", **kw)
+
+    def f(x):
+        return fun(x / S)
+
+    def fjac(x):
+        return jac(x / S) / S
+    in_x = ceres_asker.least_squares(f, start * S, jac=fjac, loss="smooth_truncated",
+                                     method=method, x_scale="jac", **kw)
+    assert in_u.success
+    assert in_x.nit == in_u.nit
+    np.testing.assert_allclose(in_x.x / S, in_u.x, rtol=1e-7)
+    np.testing.assert_allclose(in_x.trace.cost, in_u.trace.cost, rtol=1e-9)
+    assert "lambda diag(max column norms^2)" in in_x.full_report
+    # Without it the two runs differ (what this test would see if 'jac'
+    # were ignored).
+    plain = ceres_asker.least_squares(f, start * S, jac=fjac, loss="smooth_truncated",
+                                      method=method, **kw)
+    assert not np.allclose(plain.trace.cost[:5], in_u.trace.cost[:5], rtol=1e-6)
+    if method == "asker":
+        np.testing.assert_allclose(in_u.x, truth, atol=0.05)
+
+
+def test_x_scale_jac_with_finite_differences_and_plain_ceres():
+    fun, jac, start, truth = line_problem(2, 0.45, n=300)
+
+    def f(x):
+        return fun(x / S)
+    r = ceres_asker.least_squares(f, start * S, loss="smooth_truncated", x_scale="jac")
+    assert r.success
+    np.testing.assert_allclose(r.x / S, truth, atol=0.05)
+    # Ceres' own Levenberg–Marquardt: accepted, its damping is diag(JᵀJ).
+    c = ceres_asker.least_squares(f, start * S, loss="cauchy", method="ceres",
+                                  x_scale="jac")
+    assert c.status >= 0
+
+
 def test_x_scale_with_finite_differences_bounds_and_sparsity():
     fun, jac, start, _ = line_problem(2, 0.45, n=300)
 
@@ -139,7 +184,8 @@ def test_x_scale_one_is_no_scaling():
 
 
 @pytest.mark.parametrize("kw,message", [
-    (dict(x_scale="jac"), "'jac'.*not supported"),
+    (dict(x_scale="max"), "x_scale.*'jac'"),
+    (dict(options={"damping_scaling": "more"}), "damping_scaling.*identity"),
     (dict(x_scale=[1.0, -1.0]), "x_scale.*positive"),
     (dict(x_scale=[1.0, 2.0, 3.0]), r"x_scale.*shape \(2,\)"),
     (dict(x_scale=[1.0, np.inf]), "x_scale.*finite"),
