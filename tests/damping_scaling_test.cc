@@ -5,6 +5,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -132,18 +133,22 @@ bool SameTrace(const Summary& u, const Summary& v, double tolerance) {
   return true;
 }
 
+// The fit in units (1, 1, 1) and in units (1e3, 1e-3, 1e2), each solved
+// with the given damping.
+std::pair<Outcome, Outcome> SolveInBothUnits(const Case& c, DampingScaling scaling) {
+  Fit plain(1.0, 1.0, 1.0, c.eliminate_points);
+  Fit scaled(1e3, 1e-3, 1e2, c.eliminate_points);
+  return {SolveFit(&plain, c.method, scaling, c.linear_solver),
+          SolveFit(&scaled, c.method, scaling, c.linear_solver)};
+}
+
 TEST_P(DampingScalingTest, StepsDoNotDependOnTheParametersUnits) {
   const Case c = GetParam();
   // Conjugate gradients stop at a residual measured in the problem's own
   // coordinates, so the inexact steps agree only to about their tolerance.
   const bool inexact = c.linear_solver == ceres::ITERATIVE_SCHUR;
   const double tolerance = inexact ? 1e-4 : 1e-7;
-  Fit plain(1.0, 1.0, 1.0, c.eliminate_points);
-  Fit scaled(1e3, 1e-3, 1e2, c.eliminate_points);
-  const Outcome u = SolveFit(&plain, c.method, DampingScaling::kJacobianColumnNorms,
-                             c.linear_solver);
-  const Outcome s = SolveFit(&scaled, c.method, DampingScaling::kJacobianColumnNorms,
-                             c.linear_solver);
+  const auto [u, s] = SolveInBothUnits(c, DampingScaling::kJacobianColumnNorms);
   ASSERT_TRUE(u.summary.IsSolutionUsable()) << u.summary.message;
   EXPECT_NE(u.summary.termination_type, ceres::FAILURE) << u.summary.message;
   EXPECT_EQ(u.summary.iterations.size(), s.summary.iterations.size());
@@ -162,12 +167,7 @@ TEST_P(DampingScalingTest, StepsDoNotDependOnTheParametersUnits) {
 
   // With λI the same two problems are solved differently: what the test
   // above would see if the scaling were not applied.
-  Fit plain_identity(1.0, 1.0, 1.0, c.eliminate_points);
-  Fit scaled_identity(1e3, 1e-3, 1e2, c.eliminate_points);
-  const Outcome ui = SolveFit(&plain_identity, c.method, DampingScaling::kIdentity,
-                              c.linear_solver);
-  const Outcome si = SolveFit(&scaled_identity, c.method, DampingScaling::kIdentity,
-                              c.linear_solver);
+  const auto [ui, si] = SolveInBothUnits(c, DampingScaling::kIdentity);
   EXPECT_FALSE(SameTrace(ui.summary, si.summary, 1e-4))
       << "λI gave the same run in both units";
 }
