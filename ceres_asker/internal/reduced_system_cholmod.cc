@@ -15,7 +15,9 @@
 // supernodes; a Solve() then gathers the values (no allocation) and
 // permutes the right-hand side and solution. The arithmetic is CHOLMOD's
 // own on the same matrix, so the step is the same to the last bit
-// (tests/reduced_system_cholmod_test.cc).
+// (tests/reduced_system_cholmod_test.cc). The copy now lives as long as the
+// solver, but the peak memory is no higher: CHOLMOD's own copy (two, for a
+// simplicial factor) lived during every factorisation.
 #include <algorithm>
 #include <numeric>
 #include <sstream>
