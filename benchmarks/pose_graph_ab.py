@@ -11,8 +11,9 @@ Usage: python3 benchmarks/pose_graph_ab.py --base_build=/path/base/build \
 The default runs: the 400-pose walks at 50-90 % (the timing study's slowest
 cells), FR079 at 30 and 90 %, intel at 30 %, MITb at 50 %, M3500, sphere2500
 and parking-garage at 10 %, and the timing study's runs above 0.2x GTSAM's
-time (synthetic_3d at 10 % and 30 %, synthetic_2d at 30 % plausible); 1
-thread, at most 100 iterations and 60 s.
+time (synthetic_3d at 10 % and 30 %, synthetic_2d at 30 % plausible), and
+M3500 at 30 % and intel at 50 % uniform; 1 thread, at most 100 iterations
+and 60 s.
 Graphs whose file is missing are skipped."""
 import argparse
 import json
@@ -29,7 +30,9 @@ RUNS = ([("synthetic_2d", p, m, (1, 2, 3)) for p, m in
          ("sphere2500", 0.1, "uniform", (1,)), ("parking-garage", 0.1, "uniform", (1,))] +
         # The timing study's runs above 0.2x GTSAM's time (2026-12-23).
         [("synthetic_3d", 0.1, m, (1, 2, 3)) for m in ("plausible", "uniform")] +
-        [("synthetic_3d", 0.3, "uniform", (2,)), ("synthetic_2d", 0.3, "plausible", (2,))])
+        [("synthetic_3d", 0.3, "uniform", (2,)), ("synthetic_2d", 0.3, "plausible", (2,))] +
+        # Where the reduced matrix fills in enough for METIS to be tried.
+        [("M3500", 0.3, "uniform", (1,)), ("intel", 0.5, "uniform", (1,))])
 KEPT = ("final_cost", "ate", "iterations", "success")
 
 

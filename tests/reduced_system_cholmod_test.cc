@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "ceres_asker/internal/reduced_system_solver.h"
@@ -125,12 +126,17 @@ TEST(CholmodReducedSolver, RefusesAMatrixThatIsNotPositiveDefinite) {
 // A sparse reduced system: num_blocks blocks of size 3 on a chain (block b
 // coupled to b - 1, as odometry couples poses) plus num_extra random
 // couplings of distant blocks (loop closures), values random but
-// diagonally dominant.
+// diagonally dominant. Block b is also coupled to b - d for each d in
+// grid_strides: with {w, w²} the chain runs row by row through a 3-D grid.
 struct SparseSystem {
-  SparseSystem(int num_blocks, int num_extra, unsigned seed) {
+  SparseSystem(int num_blocks, int num_extra, unsigned seed,
+               const std::vector<int>& grid_strides = {}) {
     std::mt19937 rng(seed);
     std::vector<std::set<int>> above(num_blocks);  // above[b]: rows a < b
     for (int b = 1; b < num_blocks; ++b) above[b].insert(b - 1);
+    for (int d : grid_strides) {
+      for (int b = d; b < num_blocks; ++b) above[b].insert(b - d);
+    }
     std::uniform_int_distribution<int> pick(0, num_blocks - 1);
     for (int e = 0; e < num_extra; ++e) {
       const int a = pick(rng), b = pick(rng);
@@ -174,13 +180,21 @@ struct SparseSystem {
 
 // CHOLMOD left to permute the matrix itself in its factorisation (what the
 // solver did before it factored its own permuted copy), with the solver's
-// settings: the solution, and whether the factor was supernodal.
-std::vector<double> CholmodsOwnSolve(const SparseSystem& system, bool* supernodal) {
+// settings and the given ordering: the solution, whether the factor was
+// supernodal, and the analysis' flops and nnz(L) and nnz(A) (empty if the
+// ordering is not available).
+struct OwnSolve {
+  std::vector<double> solution;
+  bool supernodal = false;
+  double flops = 0.0, lnz = 0.0, anz = 0.0;
+};
+OwnSolve CholmodsOwnSolve(const SparseSystem& system, int ordering = CHOLMOD_AMD) {
+  OwnSolve out;
   cholmod_common common;
   cholmod_start(&common);
   common.print = 0;
   common.nmethods = 1;
-  common.method[0].ordering = CHOLMOD_AMD;
+  common.method[0].ordering = ordering;
   common.postorder = 1;
   const int n = static_cast<int>(system.rhs.size());
   const int nnz = static_cast<int>(system.values.size());
@@ -191,16 +205,39 @@ std::vector<double> CholmodsOwnSolve(const SparseSystem& system, bool* supernoda
   cholmod_dense* b = cholmod_zeros(n, 1, CHOLMOD_REAL, &common);
   std::copy(system.rhs.begin(), system.rhs.end(), static_cast<double*>(b->x));
   cholmod_factor* l = cholmod_analyze(a, &common);
-  cholmod_factorize(a, l, &common);
-  *supernodal = l->is_super;
-  cholmod_dense* x = cholmod_solve(CHOLMOD_A, l, b, &common);
-  std::vector<double> solution(static_cast<double*>(x->x), static_cast<double*>(x->x) + n);
-  cholmod_free_dense(&x, &common);
+  if (l != nullptr && common.status == CHOLMOD_OK) {
+    out.flops = common.fl;
+    out.lnz = common.lnz;
+    out.anz = common.anz;
+    cholmod_factorize(a, l, &common);
+    out.supernodal = l->is_super;
+    cholmod_dense* x = cholmod_solve(CHOLMOD_A, l, b, &common);
+    out.solution.assign(static_cast<double*>(x->x), static_cast<double*>(x->x) + n);
+    cholmod_free_dense(&x, &common);
+  }
   cholmod_free_dense(&b, &common);
   cholmod_free_factor(&l, &common);
   cholmod_free_sparse(&a, &common);
   cholmod_finish(&common);
-  return solution;
+  return out;
+}
+
+// Solves the system with the solver twice and checks every unknown against
+// expected, bit for bit.
+void ExpectSolution(const SparseSystem& system, const std::vector<double>& expected) {
+  std::string error;
+  auto solver = CreateReducedSystemSolver(system.structure(), nullptr, 1, &error);
+  ASSERT_NE(solver, nullptr) << error;
+  // Twice: the second Solve() must not depend on what the first left.
+  for (int repeat = 0; repeat < 2; ++repeat) {
+    std::copy(system.values.begin(), system.values.end(), solver->values());
+    std::copy(system.rhs.begin(), system.rhs.end(), solver->rhs());
+    std::string message;
+    ASSERT_TRUE(solver->Solve(&message)) << message;
+    for (size_t k = 0; k < expected.size(); ++k) {
+      ASSERT_EQ(solver->solution()[k], expected[k]) << "unknown " << k;
+    }
+  }
 }
 
 TEST(CholmodReducedSolver, GivesCholmodsOwnStepToTheLastBit) {
@@ -213,25 +250,40 @@ TEST(CholmodReducedSolver, GivesCholmodsOwnStepToTheLastBit) {
       SCOPED_TRACE(::testing::Message() << blocks << " blocks, " << extra
                                         << " couplings, seed " << seed);
       const SparseSystem system(blocks, extra, seed);
-      bool supernodal = false;
-      const std::vector<double> expected = CholmodsOwnSolve(system, &supernodal);
-      forms.insert(supernodal);
-      std::string error;
-      auto solver = CreateReducedSystemSolver(system.structure(), nullptr, 1, &error);
-      ASSERT_NE(solver, nullptr) << error;
-      // Twice: the second Solve() must not depend on what the first left.
-      for (int repeat = 0; repeat < 2; ++repeat) {
-        std::copy(system.values.begin(), system.values.end(), solver->values());
-        std::copy(system.rhs.begin(), system.rhs.end(), solver->rhs());
-        std::string message;
-        ASSERT_TRUE(solver->Solve(&message)) << message;
-        for (size_t k = 0; k < expected.size(); ++k) {
-          ASSERT_EQ(solver->solution()[k], expected[k]) << "unknown " << k;
-        }
-      }
+      const OwnSolve amd = CholmodsOwnSolve(system);
+      // These are below the rule for trying nested dissection.
+      ASSERT_LT(amd.flops, 500.0 * amd.lnz);
+      forms.insert(amd.supernodal);
+      ExpectSolution(system, amd.solution);
     }
   }
   EXPECT_EQ(forms.size(), 2u) << "not both simplicial and supernodal factors";
+}
+
+TEST(CholmodReducedSolver, OrdersByNestedDissectionWhereItSavesWork) {
+  // Both fill in enough that the factorisation's work per entry of L is
+  // above CHOLMOD's test for trying METIS: on a 3-D grid nested dissection
+  // needs fewer flops than AMD, on a chain with dense random couplings
+  // (no small separators) it does not.
+  int chose_metis = 0;
+  const int w = 14;
+  for (const auto& [blocks, extra, strides] :
+       {std::tuple<int, int, std::vector<int>>{w * w * w, 0, {w, w * w}},
+        {450, 6000, {}}}) {
+    SCOPED_TRACE(::testing::Message() << blocks << " blocks, " << extra
+                                      << " couplings, " << strides.size()
+                                      << " grid strides");
+    const SparseSystem system(blocks, extra, 1, strides);
+    const OwnSolve amd = CholmodsOwnSolve(system);
+    const OwnSolve metis = CholmodsOwnSolve(system, CHOLMOD_METIS);
+    if (metis.solution.empty()) GTEST_SKIP() << "this CHOLMOD has no METIS";
+    ASSERT_GE(amd.flops, 500.0 * amd.lnz);
+    ASSERT_GE(amd.lnz, 5.0 * amd.anz);
+    const bool metis_wins = metis.flops <= 0.9 * amd.flops;
+    chose_metis += metis_wins;
+    ExpectSolution(system, metis_wins ? metis.solution : amd.solution);
+  }
+  EXPECT_EQ(chose_metis, 1) << "expected METIS to win on the grid only";
 }
 
 }  // namespace

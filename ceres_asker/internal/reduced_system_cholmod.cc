@@ -42,8 +42,9 @@ class CholmodReducedSolver : public ReducedSystemSolver {
     cholmod_start(&common_);
     // Failures are reported through Solve()'s message, not printed.
     common_.print = 0;
-    // One fill-reducing ordering, always the same: the analysis is done
-    // once and the factorisation must not depend on a heuristic's mood.
+    // One fill-reducing ordering at a time, chosen by a fixed rule
+    // (ConsiderNestedDissection): the analysis is done once and the
+    // factorisation must not depend on a heuristic's mood.
     common_.nmethods = 1;
     common_.method[0].ordering = CHOLMOD_AMD;
     common_.postorder = 1;
@@ -75,6 +76,9 @@ class CholmodReducedSolver : public ReducedSystemSolver {
   int num_iterations() const override { return num_iterations_; }
 
  private:
+  // Replaces the AMD analysis by METIS's nested dissection where that
+  // needs fewer flops and the factorisation's work is large (see the .cc).
+  void ConsiderNestedDissection();
   // Builds PAPᵀ for the analysed factor_ and replaces factor_ by the
   // natural-order analysis of it. Leaves everything as it was (Solve() then
   // lets CHOLMOD permute) if that analysis does not give the same factor.
@@ -135,13 +139,44 @@ bool CholmodReducedSolver::Analyse(const ReducedSystemStructure& structure,
     *error = "CHOLMOD could not analyse the reduced matrix";
     return false;
   }
+  ConsiderNestedDissection();
   FactorWithoutCopy();
   return true;
 }
 
+// AMD orders the matrix, as in Ceres 2.1. Where the factorisation's work
+// per entry of L is large, METIS's nested dissection is analysed too (the
+// test is CHOLMOD's own for trying METIS: flops ≥ 500 nnz(L) and nnz(L) ≥
+// 5 nnz(A)) and kept if it needs at most 0.9 of AMD's flops. Measured on
+// pose graphs with added outliers (docs/POSE_GRAPH.md, "Orderings"):
+// 0.62–0.97× AMD's flops; at 0.78–0.79× (sphere2500 at 10 %, M3500 at
+// 30 %) the runs took 0.78× and 0.84× the time, at 0.96× and 0.97× (intel
+// at 50 %, parking-garage at 10 %) 1.07× and 0.99×, hence the margin; and
+// below the test (M3500 at 10 %: 0.62× the flops) 0.97×. The smaller pose graphs
+// and the BAL files' reduced camera matrices stay below the test and keep
+// AMD and their bits. Both orderings are deterministic. Without METIS in
+// CHOLMOD the AMD analysis stays.
+constexpr double kNestedDissectionGain = 0.9;
+
+void CholmodReducedSolver::ConsiderNestedDissection() {
+  const double amd_flops = common_.fl, amd_lnz = common_.lnz;
+  if (!(amd_flops >= 500.0 * amd_lnz && amd_lnz >= 5.0 * common_.anz)) return;
+  common_.method[0].ordering = CHOLMOD_METIS;
+  cholmod_factor* metis = cholmod_analyze(matrix_, &common_);
+  const bool better = metis != nullptr && common_.status == CHOLMOD_OK &&
+                      common_.fl <= kNestedDissectionGain * amd_flops;
+  common_.method[0].ordering = CHOLMOD_AMD;
+  common_.status = CHOLMOD_OK;
+  if (!better) {
+    cholmod_free_factor(&metis, &common_);
+    return;
+  }
+  cholmod_free_factor(&factor_, &common_);
+  factor_ = metis;
+}
+
 void CholmodReducedSolver::FactorWithoutCopy() {
   const int n = size_;
-  const int nnz = static_cast<int>(matrix_->nzmax);
   if (factor_->Perm == nullptr) return;
   const int* perm = static_cast<const int*>(factor_->Perm);
   std::vector<int> order(perm, perm + n);
