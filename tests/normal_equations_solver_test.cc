@@ -1002,6 +1002,54 @@ TEST(NormalEquationsSolver, ComputesTheModelsWithAModeler) {
   }
 }
 
+// ScaleDampingByColumnNorms: coordinate k is damped by max(λ·d_k, floor·H_kk)
+// with d_k the largest H_kk of this and the earlier solves, on the reduced
+// and the eliminated coordinates alike.
+TEST(NormalEquationsSolver, ScalesTheDampingByTheLargestColumnNormsSoFar) {
+  const double lambda = 0.3, floor = 1e-8;
+  auto dense_step = [&](const DenseSystem& sys, const Eigen::VectorXd& d) {
+    Eigen::MatrixXd K = sys.H;
+    for (int k = 0; k < K.rows(); ++k) {
+      K(k, k) += std::max(lambda * d[k], floor * sys.H(k, k));
+    }
+    return Eigen::VectorXd(-K.ldlt().solve(sys.g));
+  };
+  for (bool eliminate : {false, true}) {
+    SCOPED_TRACE(eliminate ? "points eliminated" : "no elimination");
+    BaLike<6> ba(true, 5);
+    ProblemData data(ba.problem, 1);
+    std::string error;
+    ASSERT_TRUE(data.Linearize(&error)) << error;
+    const int num_blocks = static_cast<int>(data.residual_blocks().size());
+    NormalEquationsSolver solver(data, eliminate, nullptr);
+    ASSERT_TRUE(solver.ok()) << solver.error();
+    solver.ScaleDampingByColumnNorms();
+    std::mt19937 rng(11);
+    const std::vector<BlockModel> first = RandomModels(num_blocks, &rng);
+    const std::vector<BlockModel> second = RandomModels(num_blocks, &rng);
+    const DenseSystem a = AssembleDense(&ba.problem, data, first);
+    const DenseSystem b = AssembleDense(&ba.problem, data, second);
+    const Eigen::VectorXd da = a.H.diagonal();
+    const Eigen::VectorXd db = b.H.diagonal();
+    // The second models lower some coordinates' curvature and raise others'.
+    ASSERT_GT((da.array() > db.array()).count(), 0);
+    ASSERT_GT((da.array() < db.array()).count(), 0);
+
+    NativeStep s = SolveNative(&solver, data, first, lambda, floor);
+    ASSERT_TRUE(s.ok) << s.message;
+    Eigen::VectorXd expected = dense_step(a, da);
+    EXPECT_LT((s.delta - expected).norm(), 1e-9 * expected.norm());
+
+    s = SolveNative(&solver, data, second, lambda, floor);
+    ASSERT_TRUE(s.ok) << s.message;
+    expected = dense_step(b, da.cwiseMax(db));
+    EXPECT_LT((s.delta - expected).norm(), 1e-9 * expected.norm());
+    // Not the current norms alone: what a solver without the history gives.
+    const Eigen::VectorXd current = dense_step(b, db);
+    EXPECT_GT((current - expected).norm(), 1e-6 * expected.norm());
+  }
+}
+
 // ---------------------------------------------------------------------------
 // 2. Not positive definite.
 // ---------------------------------------------------------------------------

@@ -154,9 +154,21 @@ struct SparseSystem {
       for (int c = 0; c < 3; ++c) colptr.push_back(colptr.back() + column_rows);
     }
     block_col_start.push_back(static_cast<int>(block_rows.size()));
+    rows.resize(colptr.back());
+    FillValues(seed);
+  }
+  // The same pattern with values (and right-hand side) from another seed.
+  SparseSystem WithOtherValues(unsigned seed) const {
+    SparseSystem copy = *this;
+    copy.FillValues(seed);
+    return copy;
+  }
+  void FillValues(unsigned seed) {
+    std::mt19937 rng(seed * 7919u + 1u);
     std::uniform_real_distribution<double> value(-1.0, 1.0);
     values.resize(colptr.back());
-    rows.resize(colptr.back());
+    rhs.clear();
+    const int num_blocks = static_cast<int>(size.size());
     for (int b = 0; b < num_blocks; ++b) {
       for (int c = 0; c < 3; ++c) {
         const int k = 3 * b + c;
@@ -186,6 +198,7 @@ struct SparseSystem {
 struct OwnSolve {
   std::vector<double> solution;
   bool supernodal = false;
+  int ordering = -1;  // what the analysis used (CHOLMOD falls back to AMD)
   double flops = 0.0, lnz = 0.0, anz = 0.0;
 };
 OwnSolve CholmodsOwnSolve(const SparseSystem& system, int ordering = CHOLMOD_AMD) {
@@ -209,6 +222,7 @@ OwnSolve CholmodsOwnSolve(const SparseSystem& system, int ordering = CHOLMOD_AMD
     out.flops = common.fl;
     out.lnz = common.lnz;
     out.anz = common.anz;
+    out.ordering = l->ordering;
     cholmod_factorize(a, l, &common);
     out.supernodal = l->is_super;
     cholmod_dense* x = cholmod_solve(CHOLMOD_A, l, b, &common);
@@ -222,20 +236,25 @@ OwnSolve CholmodsOwnSolve(const SparseSystem& system, int ordering = CHOLMOD_AMD
   return out;
 }
 
-// Solves the system with the solver twice and checks every unknown against
-// expected, bit for bit.
-void ExpectSolution(const SparseSystem& system, const std::vector<double>& expected) {
+// Solves the system with the solver, then the same pattern with other
+// values, then the first again, and checks every unknown against
+// CHOLMOD's own solves of each (expected, other_expected), bit for bit; and
+// that the solver factored its own permuted copy (CHOLMOD's own way is what
+// it is compared with, so a fallback would pass unseen).
+void ExpectSolution(const SparseSystem& system, const std::vector<double>& expected,
+                    const SparseSystem& other, const std::vector<double>& other_expected) {
   std::string error;
   auto solver = CreateReducedSystemSolver(system.structure(), nullptr, 1, &error);
   ASSERT_NE(solver, nullptr) << error;
-  // Twice: the second Solve() must not depend on what the first left.
-  for (int repeat = 0; repeat < 2; ++repeat) {
-    std::copy(system.values.begin(), system.values.end(), solver->values());
-    std::copy(system.rhs.begin(), system.rhs.end(), solver->rhs());
+  EXPECT_TRUE(CholmodFactorsItsOwnPermutedCopy(*solver));
+  for (const auto* s : {&system, &other, &system}) {
+    const std::vector<double>& want = s == &system ? expected : other_expected;
+    std::copy(s->values.begin(), s->values.end(), solver->values());
+    std::copy(s->rhs.begin(), s->rhs.end(), solver->rhs());
     std::string message;
     ASSERT_TRUE(solver->Solve(&message)) << message;
-    for (size_t k = 0; k < expected.size(); ++k) {
-      ASSERT_EQ(solver->solution()[k], expected[k]) << "unknown " << k;
+    for (size_t k = 0; k < want.size(); ++k) {
+      ASSERT_EQ(solver->solution()[k], want[k]) << "unknown " << k;
     }
   }
 }
@@ -250,11 +269,12 @@ TEST(CholmodReducedSolver, GivesCholmodsOwnStepToTheLastBit) {
       SCOPED_TRACE(::testing::Message() << blocks << " blocks, " << extra
                                         << " couplings, seed " << seed);
       const SparseSystem system(blocks, extra, seed);
+      const SparseSystem other = system.WithOtherValues(seed + 100);
       const OwnSolve amd = CholmodsOwnSolve(system);
       // These are below the rule for trying nested dissection.
       ASSERT_LT(amd.flops, 500.0 * amd.lnz);
       forms.insert(amd.supernodal);
-      ExpectSolution(system, amd.solution);
+      ExpectSolution(system, amd.solution, other, CholmodsOwnSolve(other).solution);
     }
   }
   EXPECT_EQ(forms.size(), 2u) << "not both simplicial and supernodal factors";
@@ -274,14 +294,18 @@ TEST(CholmodReducedSolver, OrdersByNestedDissectionWhereItSavesWork) {
                                       << " couplings, " << strides.size()
                                       << " grid strides");
     const SparseSystem system(blocks, extra, 1, strides);
+    const SparseSystem other = system.WithOtherValues(2);
     const OwnSolve amd = CholmodsOwnSolve(system);
     const OwnSolve metis = CholmodsOwnSolve(system, CHOLMOD_METIS);
-    if (metis.solution.empty()) GTEST_SKIP() << "this CHOLMOD has no METIS";
+    // Without METIS, CHOLMOD analyses with AMD instead.
+    if (metis.ordering != CHOLMOD_METIS) GTEST_SKIP() << "this CHOLMOD has no METIS";
     ASSERT_GE(amd.flops, 500.0 * amd.lnz);
     ASSERT_GE(amd.lnz, 5.0 * amd.anz);
     const bool metis_wins = metis.flops <= 0.9 * amd.flops;
     chose_metis += metis_wins;
-    ExpectSolution(system, metis_wins ? metis.solution : amd.solution);
+    ExpectSolution(system, metis_wins ? metis.solution : amd.solution, other,
+                   CholmodsOwnSolve(other, metis_wins ? CHOLMOD_METIS : CHOLMOD_AMD)
+                       .solution);
   }
   EXPECT_EQ(chose_metis, 1) << "expected METIS to win on the grid only";
 }

@@ -108,7 +108,9 @@ class NormalEquationsSolver {
   // relative_damping_floor·c_k) instead of max(λ, …), where c_k is the
   // squared norm of column k of the model Jacobian and d_k the largest c_k
   // of this and the earlier Solve() calls (1 where the first c_k was 0):
-  // Options::DampingScaling::kJacobianColumnNorms.
+  // Options::DampingScaling::kJacobianColumnNorms. (A first Solve() that
+  // fails in the elimination does not count as the first: the next one,
+  // at the same linearisation, starts the history.)
   void ScaleDampingByColumnNorms();
 
   int num_eliminated_blocks() const { return static_cast<int>(e_size_.size()); }

@@ -12,12 +12,14 @@
 // in the layout CHOLMOD factors without a copy (lower for a supernodal
 // factor, upper for a simplicial one), with a map from its entries to the
 // caller's values, and factors it in the natural order with the same
-// supernodes; a Solve() then gathers the values (no allocation) and
-// permutes the right-hand side and solution. The arithmetic is CHOLMOD's
+// supernodes; a Solve() then gathers the values into it (no allocation of
+// ours; CHOLMOD's supernodal factorisation still allocates its own update
+// workspace per call) and permutes the right-hand side and solution. The arithmetic is CHOLMOD's
 // own on the same matrix, so the step is the same to the last bit
 // (tests/reduced_system_cholmod_test.cc). The copy now lives as long as the
-// solver, but the peak memory is no higher: CHOLMOD's own copy (two, for a
-// simplicial factor) lived during every factorisation.
+// solver: 16 bytes per stored entry (values, row index, source index),
+// where CHOLMOD's own copy (12, twice for a simplicial factor) lived during
+// every factorisation.
 #include <algorithm>
 #include <numeric>
 #include <sstream>
@@ -74,6 +76,7 @@ class CholmodReducedSolver : public ReducedSystemSolver {
                                 : static_cast<const double*>(solution_->x);
   }
   int num_iterations() const override { return num_iterations_; }
+  bool factors_own_copy() const { return permuted_ != nullptr; }
 
  private:
   // Replaces the AMD analysis by METIS's nested dissection where that
@@ -146,8 +149,9 @@ bool CholmodReducedSolver::Analyse(const ReducedSystemStructure& structure,
 
 // AMD orders the matrix, as in Ceres 2.1. Where the factorisation's work
 // per entry of L is large, METIS's nested dissection is analysed too (the
-// test is CHOLMOD's own for trying METIS: flops ≥ 500 nnz(L) and nnz(L) ≥
-// 5 nnz(A)) and kept if it needs at most 0.9 of AMD's flops. Measured on
+// thresholds of CHOLMOD's own test for trying METIS, flops ≥ 500 nnz(L) and
+// nnz(L) ≥ 5 nnz(A), applied to the AMD analysis' exact counts) and kept if
+// it needs at most 0.9 of AMD's flops. Measured on
 // pose graphs with added outliers (docs/POSE_GRAPH.md, "Orderings"):
 // 0.62–0.97× AMD's flops; at 0.78–0.79× (sphere2500 at 10 %, M3500 at
 // 30 %) the runs took 0.78× and 0.84× the time, at 0.96× and 0.97× (intel
@@ -337,6 +341,11 @@ bool CholmodReducedSolver::Solve(std::string* message) {
 }
 
 }  // namespace
+
+bool CholmodFactorsItsOwnPermutedCopy(const ReducedSystemSolver& solver) {
+  const auto* cholmod = dynamic_cast<const CholmodReducedSolver*>(&solver);
+  return cholmod != nullptr && cholmod->factors_own_copy();
+}
 
 std::unique_ptr<ReducedSystemSolver> CreateCholmodReducedSolver(
     const ReducedSystemStructure& structure, int num_threads, std::string* error) {

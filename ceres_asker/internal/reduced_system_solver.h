@@ -105,6 +105,11 @@ std::unique_ptr<ReducedSystemSolver> CreateConjugateGradientsReducedSolver(
     const ReducedSystemStructure& structure,
     const IterativeReducedSolverOptions& options);
 
+// Whether solver is the direct one and factors the PAPᵀ it built after its
+// analysis (reduced_system_cholmod.cc), not a copy CHOLMOD makes in every
+// factorisation. For the tests.
+bool CholmodFactorsItsOwnPermutedCopy(const ReducedSystemSolver& solver);
+
 }  // namespace internal
 }  // namespace ceres_asker
 
