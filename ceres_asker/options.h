@@ -96,6 +96,9 @@ enum class StepLinearSolver {
 const char* MethodToString(Method method);
 const char* StepLinearSolverToString(StepLinearSolver type);
 const char* DampingScalingToString(DampingScaling scaling);
+/// Accepts what DampingScalingToString returns: "identity",
+/// "jacobian_column_norms".
+bool StringToDampingScaling(const std::string& name, DampingScaling* scaling);
 /// Accepts "asker", "irls", "gnc", "moo" (or "lm_moo"), "mhq", "ceres".
 bool StringToMethod(const std::string& name, Method* method);
 

@@ -192,5 +192,15 @@ TEST(Method, RoundTripsThroughStrings) {
   EXPECT_FALSE(StringToMethod("newton", &parsed));
 }
 
+TEST(DampingScaling, RoundTripsThroughStrings) {
+  for (DampingScaling d : {DampingScaling::kIdentity, DampingScaling::kJacobianColumnNorms}) {
+    DampingScaling parsed;
+    ASSERT_TRUE(StringToDampingScaling(DampingScalingToString(d), &parsed));
+    EXPECT_EQ(parsed, d);
+  }
+  DampingScaling parsed;
+  EXPECT_FALSE(StringToDampingScaling("more", &parsed));
+}
+
 }  // namespace
 }  // namespace ceres_asker

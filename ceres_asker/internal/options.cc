@@ -57,6 +57,16 @@ const char* DampingScalingToString(DampingScaling scaling) {
   return "unknown";
 }
 
+bool StringToDampingScaling(const std::string& name, DampingScaling* scaling) {
+  for (DampingScaling s : {DampingScaling::kIdentity, DampingScaling::kJacobianColumnNorms}) {
+    if (name == DampingScalingToString(s)) {
+      *scaling = s;
+      return true;
+    }
+  }
+  return false;
+}
+
 const char* StepLinearSolverToString(StepLinearSolver type) {
   switch (type) {
     case StepLinearSolver::kNative: return "native";

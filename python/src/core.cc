@@ -263,11 +263,7 @@ void ApplyOptions(const py::dict& extra, ceres_asker::Options* o) {
       o->*(b->second) = py::cast<bool>(value);
     } else if (key == "damping_scaling") {
       const std::string name = py::cast<std::string>(value);
-      if (name == "identity") {
-        o->damping_scaling = ceres_asker::DampingScaling::kIdentity;
-      } else if (name == "jacobian_column_norms") {
-        o->damping_scaling = ceres_asker::DampingScaling::kJacobianColumnNorms;
-      } else {
+      if (!ceres_asker::StringToDampingScaling(name, &o->damping_scaling)) {
         throw py::value_error("options['damping_scaling'] = '" + name +
                               "': must be 'identity' or 'jacobian_column_norms'.");
       }
