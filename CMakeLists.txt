@@ -40,6 +40,7 @@ add_library(ceres_asker
   ceres_asker/internal/drop_in.cc
   ceres_asker/internal/filter.cc
   ceres_asker/internal/half_quadratic.cc
+  ceres_asker/internal/kernel_batch.cc
   ceres_asker/internal/kernel_convexity.cc
   ceres_asker/internal/weight_threshold.cc
   ceres_asker/internal/linear_model_solver.cc

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """What a callable loss costs in ceres_asker.least_squares (docs/PYTHON.md,
 "A callable loss"): the line fit with 45 % outliers at 100 and 2000
-residuals, each kernel by name and as a SciPy-style callable, side by side,
-and SciPy's trf with the callable; median of --repeats runs.
+residuals, each kernel by name and as a SciPy-style callable, side by side
+(ASKER and IRLS batch the callable's calls; method='ceres' calls it per
+residual), and SciPy's trf with the callable; median of --repeats runs.
 
 Usage: python benchmarks/callable_loss_benchmark.py [--repeats 5]
 """
@@ -36,6 +37,10 @@ def main():
                 fun, start, jac=jac, loss="soft_l1", method="irls")),
             ("callable soft_l1 (irls)", lambda: ceres_asker.least_squares(
                 fun, start, jac=jac, loss=soft_l1, method="irls")),
+            ("named 'soft_l1' (ceres)", lambda: ceres_asker.least_squares(
+                fun, start, jac=jac, loss="soft_l1", method="ceres")),
+            ("callable soft_l1 (ceres)", lambda: ceres_asker.least_squares(
+                fun, start, jac=jac, loss=soft_l1, method="ceres")),
             ("scipy trf, callable soft_l1", lambda: scipy.optimize.least_squares(
                 fun, start, jac=jac, loss=soft_l1)),
         ]

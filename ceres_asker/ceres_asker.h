@@ -7,6 +7,7 @@
 #include "ceres_asker/smooth_truncated_loss.h"
 #include "ceres_asker/solve.h"
 #include "ceres_asker/summary.h"
+#include "ceres_asker/vectorized_loss_function.h"
 #include "ceres_asker/version.h"
 
 #endif  // CERES_ASKER_CERES_ASKER_H_

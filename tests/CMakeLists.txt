@@ -30,6 +30,7 @@ ceres_asker_add_test(reduced_system_cholmod_test reduced_system_cholmod_test.cc
 ceres_asker_add_test(options_test options_test.cc)
 ceres_asker_add_test(damping_scaling_test damping_scaling_test.cc)
 ceres_asker_add_test(smooth_truncated_loss_test smooth_truncated_loss_test.cc)
+ceres_asker_add_test(vectorized_loss_function_test vectorized_loss_function_test.cc)
 ceres_asker_add_test(cooperative_step_test cooperative_step_test.cc)
 ceres_asker_add_test(restoration_test restoration_test.cc)
 ceres_asker_add_test(robust_story_test robust_story_test.cc)

@@ -57,6 +57,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       restoration_.losses[k] =
           data_.residual_blocks()[data_.robust_blocks()[k]].loss_function;
     }
+    if (data_.kernels().vectorized()) restoration_.kernels = &data_.kernels();
     step_solver_.SetModeler(this);
   }
 
@@ -68,8 +69,11 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     if (b.robust_index < 0) return BlockModel{sqrt_mu_f, 0.0, sqrt_mu_f};
     const double s = scales_[b.robust_index];
     const double sigma = 1.0 + s * s;
+    const double argument = r2 / (sigma * sigma);
     double rho[3];
-    b.loss_function->Evaluate(r2 / (sigma * sigma), rho);
+    if (!model_derivatives_.Find(b.robust_index, argument, &rho[1])) {
+      b.loss_function->Evaluate(argument, rho);
+    }
     const double omega = std::max(0.0, rho[1]);
     const double alpha = std::sqrt(options_.mu_f * omega) / sigma;
     // Scales held (the graduation's gradual end): IRLS on the scaled kernel.
@@ -86,6 +90,20 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     return BlockModel{alpha, beta, epsilon};
   }
 
+  // Vectorized losses: every ρ' that Model() will ask for, in one batch
+  // (a pass at the same point and scales evaluates nothing again).
+  void PrepareModels() const override {
+    const KernelBatch& kernels = data_.kernels();
+    if (!kernels.vectorized()) return;
+    double* arguments = kernels.arguments();
+    for (int k = 0; k < data_.num_robust(); ++k) {
+      const double s = scales_[k];
+      const double sigma = 1.0 + s * s;
+      arguments[k] = data_.squared_norm(data_.robust_blocks()[k]) / (sigma * sigma);
+    }
+    model_derivatives_.Update(kernels, data_.num_robust());
+  }
+
  private:
   double ScaleCurvature(double lambda_h) const {
     return options_.half_h_in_step ? options_.mu_h + lambda_h
@@ -97,6 +115,28 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
                  const std::vector<double>& scales, double* f,
                  double* h) const {
     double fsum = 0.0, hsum = 0.0;
+    const KernelBatch& kernels = data_.kernels();
+    if (kernels.vectorized()) {
+      // The loop below, with the kernels evaluated in one batch first.
+      double* arguments = kernels.arguments();
+      for (int k = 0; k < data_.num_robust(); ++k) {
+        const double sigma = 1.0 + scales[k] * scales[k];
+        arguments[k] = squared_norms[data_.robust_blocks()[k]] / (sigma * sigma);
+      }
+      const double* rho = kernels.Evaluate();
+      for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+        const int k = data_.residual_blocks()[i].robust_index;
+        if (k < 0) {
+          fsum += 0.5 * squared_norms[i];
+          continue;
+        }
+        fsum += 0.5 * rho[3 * k];
+        hsum += scales[k] * scales[k];
+      }
+      *f = fsum;
+      *h = hsum;
+      return;
+    }
     for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
       const ResidualBlock& b = data_.residual_blocks()[i];
       if (b.robust_index < 0) {
@@ -120,6 +160,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     const double c_h = ScaleCurvature(lambda_h);
     model_c_ = c_h + lambda;
     if (!step_solver_.fused()) {
+      PrepareModels();
       std::vector<BlockModel>& models = step_solver_.models();
       for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
         models[i] = Model(static_cast<int>(i), data_.squared_norm(i));
@@ -281,6 +322,17 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     const ceres::LossFunction* last_loss = nullptr;
     double target = 0.0;
     double z_star = -1.0;  // searched for when a block of last_loss needs it
+    // Vectorized losses: every block's weight at its σ0 in one batch (the
+    // blocks that need more are few, and search one by one).
+    const double* batch = nullptr;
+    if (data_.kernels().vectorized()) {
+      for (int k = 0; k < data_.num_robust(); ++k) {
+        const double sigma = 1.0 + scales_[k] * scales_[k];
+        data_.kernels().arguments()[k] =
+            data_.squared_norm(data_.robust_blocks()[k]) / (sigma * sigma);
+      }
+      batch = data_.kernels().Evaluate();
+    }
     for (int k = 0; k < data_.num_robust(); ++k) {
       const int i = data_.robust_blocks()[k];
       const ceres::LossFunction& loss = *data_.residual_blocks()[i].loss_function;
@@ -292,7 +344,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
       }
       auto weight = [&](double sigma) { return KernelWeight(loss, r2 / (sigma * sigma)); };
       double lo = 1.0 + scales_[k] * scales_[k];
-      if (!(target > 0.0) || weight(lo) >= target) continue;
+      if (!(target > 0.0) || (batch != nullptr ? batch[3 * k + 1] : weight(lo)) >= target) {
+        continue;
+      }
       // (Not before: with a loss object per block, most of them never raised,
       // a search per object would cost more than it saves.)
       if (z_star < 0.0) z_star = LargestArgumentWithWeight(loss, target);
@@ -596,6 +650,8 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   ProblemDataRobustGradients robust_gradients_{&data_};
   std::vector<double> plain_weights_;
   std::vector<double> gradient_;
+  // PrepareModels' ρ' per robust block (vectorized losses only).
+  mutable KernelDerivatives model_derivatives_;
   // DampingShareOfStep's per-chunk sums (sized on first use, then reused).
   mutable std::vector<double> chunk_curvature_;
 };

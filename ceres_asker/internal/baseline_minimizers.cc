@@ -33,9 +33,22 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
     if (b.loss_function == nullptr) return BlockModel{1.0, 0.0, 1.0};
     const double eta2 = std::ldexp(1.0, 2 * model_level_);
     double rho[3];
-    b.loss_function->Evaluate(r2 / eta2, rho);
+    if (!model_derivatives_.Find(b.robust_index, r2 / eta2, &rho[1])) {
+      b.loss_function->Evaluate(r2 / eta2, rho);
+    }
     const double a = std::sqrt(std::max(0.0, rho[1]));
     return BlockModel{a, 0.0, a};
+  }
+
+  // Vectorized losses: Model()'s ρ' in one batch.
+  void PrepareModels() const override {
+    const KernelBatch& kernels = data_.kernels();
+    if (!kernels.vectorized()) return;
+    const double eta2 = std::ldexp(1.0, 2 * model_level_);
+    for (int k = 0; k < data_.num_robust(); ++k) {
+      kernels.arguments()[k] = data_.squared_norm(data_.robust_blocks()[k]) / eta2;
+    }
+    model_derivatives_.Update(kernels, data_.num_robust());
   }
 
  private:
@@ -44,6 +57,7 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
   double LevelCost(const std::vector<double>& squared_norms, int level) const {
     const double eta2 = std::ldexp(1.0, 2 * level);
     double cost = 0.0;
+    const double* batch = Batch(squared_norms, eta2);
     for (size_t i = 0; i < squared_norms.size(); ++i) {
       const ResidualBlock& b = data_.residual_blocks()[i];
       if (b.loss_function == nullptr) {
@@ -51,15 +65,31 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
         continue;
       }
       double rho[3];
-      b.loss_function->Evaluate(squared_norms[i] / eta2, rho);
+      if (batch != nullptr) {
+        rho[0] = batch[3 * b.robust_index];
+      } else {
+        b.loss_function->Evaluate(squared_norms[i] / eta2, rho);
+      }
       cost += 0.5 * eta2 * rho[0];
     }
     return cost;
   }
 
+  // Vectorized losses: ρ, ρ', ρ'' of every robust block at ‖r‖²/η², in one
+  // batch (kernel_batch.h); null otherwise (the caller evaluates per block).
+  const double* Batch(const std::vector<double>& squared_norms, double eta2) const {
+    const KernelBatch& kernels = data_.kernels();
+    if (!kernels.vectorized()) return nullptr;
+    for (int k = 0; k < data_.num_robust(); ++k) {
+      kernels.arguments()[k] = squared_norms[data_.robust_blocks()[k]] / eta2;
+    }
+    return kernels.Evaluate();
+  }
+
   // ρ_k'(‖r‖²) = ρ'(‖r‖²/η_k²), clamped to ≥ 0; plain blocks weigh 1.
   void LevelWeights(int level, std::vector<double>* weights) const {
     const double eta2 = std::ldexp(1.0, 2 * level);
+    const double* batch = Batch(data_.squared_norms(), eta2);
     for (size_t i = 0; i < weights->size(); ++i) {
       const ResidualBlock& b = data_.residual_blocks()[i];
       if (b.loss_function == nullptr) {
@@ -67,7 +97,11 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
         continue;
       }
       double rho[3];
-      b.loss_function->Evaluate(data_.squared_norm(i) / eta2, rho);
+      if (batch != nullptr) {
+        rho[1] = batch[3 * b.robust_index + 1];
+      } else {
+        b.loss_function->Evaluate(data_.squared_norm(i) / eta2, rho);
+      }
       (*weights)[i] = std::max(0.0, rho[1]);
     }
   }
@@ -201,6 +235,8 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
   static constexpr double kMaxLambda = 1e16;
 
   int model_level_ = 0;  // the level Model() weighs for
+  mutable KernelDerivatives model_derivatives_;  // PrepareModels' ρ'
+
   std::vector<double> weights_;
   std::vector<double> true_weights_;
   std::vector<double> level_weights_;

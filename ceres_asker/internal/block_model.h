@@ -43,6 +43,12 @@ class BlockModeler {
  public:
   virtual ~BlockModeler() = default;
   virtual BlockModel Model(int block, double squared_norm) const = 0;
+  // Called once before a pass of Model() over every block at the
+  // linearisation point (Model(i, ProblemData::squared_norm(i)) for all i):
+  // a modeler may evaluate every kernel there in one batch
+  // (VectorizedLossFunction) and have Model() read the result. Model()
+  // must give the same without it: the fused linearisation never calls it.
+  virtual void PrepareModels() const {}
 };
 
 }  // namespace internal

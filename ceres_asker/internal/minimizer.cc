@@ -289,14 +289,27 @@ void Minimizer::Finish() {
                                 : options_.solver_options.num_threads;
   summary_->linear_solver_time_in_seconds = solve_time_;
   if (summary_->initial_cost >= 0.0) {
-    // The returned parameters' own cost, the way Ceres computes it.
-    ceres::Problem::EvaluateOptions eval;
-    eval.num_threads = data_.num_threads();
+    // The returned parameters' own cost, the way Ceres computes it; with a
+    // vectorized loss in one batch of kernels instead (Ceres would call
+    // Evaluate once per block), summed in block order.
+    const KernelBatch& kernels = data_.kernels();
     double cost = 0.0;
-    problem_->Evaluate(eval, &cost, nullptr, nullptr, nullptr);
-    summary_->final_cost = cost;
+    if (!kernels.vectorized()) {
+      ceres::Problem::EvaluateOptions eval;
+      eval.num_threads = data_.num_threads();
+      problem_->Evaluate(eval, &cost, nullptr, nullptr, nullptr);
+    }
     data_.EvaluateTrial(nullptr);
     const std::vector<double>& sq = data_.trial_squared_norms();
+    if (kernels.vectorized()) cost = data_.Cost(sq);
+    summary_->final_cost = cost;
+    const double* batch = nullptr;
+    if (kernels.vectorized()) {
+      for (int k = 0; k < data_.num_robust(); ++k) {
+        kernels.arguments()[k] = sq[data_.robust_blocks()[k]];
+      }
+      batch = kernels.Evaluate();
+    }
     summary_->robust_blocks.resize(data_.num_robust());
     // ProblemData's blocks are the problem's, in GetResidualBlocks' order.
     std::vector<ceres::ResidualBlockId> ids;
@@ -308,7 +321,11 @@ void Minimizer::Finish() {
       out.scale = final_scales_[k];
       out.residual_norm = std::sqrt(sq[data_.robust_blocks()[k]]);
       double rho[3];
-      b.loss_function->Evaluate(sq[data_.robust_blocks()[k]], rho);
+      if (batch != nullptr) {
+        rho[1] = batch[3 * k + 1];
+      } else {
+        b.loss_function->Evaluate(sq[data_.robust_blocks()[k]], rho);
+      }
       out.weight = std::max(0.0, rho[1]);
     }
   }

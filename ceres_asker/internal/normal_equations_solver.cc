@@ -487,6 +487,7 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     s->failed_block = -1;
   });
   if (modeler != nullptr) {
+    modeler->PrepareModels();
     ParallelFor(pool, num_blocks, [&](int, int i) {
       (*models)[i] = modeler->Model(i, data_.squared_norm(i));
     });

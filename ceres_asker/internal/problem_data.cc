@@ -101,6 +101,13 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       robust_blocks_.push_back(static_cast<int>(i));
     }
   }
+  {
+    std::vector<const ceres::LossFunction*> losses(robust_blocks_.size());
+    for (size_t k = 0; k < robust_blocks_.size(); ++k) {
+      losses[k] = blocks_[robust_blocks_[k]].loss_function;
+    }
+    kernels_ = KernelBatch(losses);
+  }
   evaluation_parameters_.assign(static_cast<size_t>(num_threads_) * max_parameter_blocks_,
                                 nullptr);
   residuals_.assign(num_residuals_, 0.0);
@@ -319,6 +326,19 @@ void ProblemData::AccumulateGradient(const std::vector<double>& block_weights,
 }
 
 double ProblemData::Cost(const std::vector<double>& squared_norms) const {
+  if (kernels_.vectorized()) {
+    double* arguments = kernels_.arguments();
+    for (size_t k = 0; k < robust_blocks_.size(); ++k) {
+      arguments[k] = squared_norms[robust_blocks_[k]];
+    }
+    const double* rho = kernels_.Evaluate();
+    double cost = 0.0;
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+      const int k = blocks_[i].robust_index;
+      cost += 0.5 * (k < 0 ? squared_norms[i] : rho[3 * k]);
+    }
+    return cost;
+  }
   double cost = 0.0;
   for (size_t i = 0; i < blocks_.size(); ++i) {
     const double sq = squared_norms[i];

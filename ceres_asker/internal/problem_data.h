@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ceres/problem.h"
+#include "ceres_asker/internal/kernel_batch.h"
 #include "ceres_asker/internal/thread_pool.h"
 
 namespace ceres_asker {
@@ -148,6 +149,10 @@ class ProblemData {
   // The problem's own cost ½ Σ ρ_i(‖r_i‖²) for the given residual norms.
   double Cost(const std::vector<double>& squared_norms) const;
 
+  // The robust blocks' kernels, batched where some loss is a
+  // VectorizedLossFunction (kernel_batch.h).
+  const KernelBatch& kernels() const { return kernels_; }
+
   // Passes over the cost functions so far, as Ceres counts them: a pass
   // with Jacobians is a Jacobian evaluation, one without a residual one.
   int num_residual_evaluations() const { return num_residual_evaluations_; }
@@ -169,6 +174,7 @@ class ProblemData {
   int max_parameter_blocks_ = 0;
   std::vector<double*> block_jacobian_pointers_;
   std::vector<int> robust_blocks_;
+  KernelBatch kernels_;
   int ambient_size_ = 0;
   int tangent_size_ = 0;
   int num_residuals_ = 0;

@@ -17,16 +17,38 @@ void Kernel(const ceres::LossFunction* loss, double t2, double* rho0,
   *weight = std::max(0.0, rho[1]);
 }
 
+// The kernels of every block at the scales factor · scales[i], in one batch
+// (input.kernels is vectorized): ρ, ρ', ρ'' of block i at [3i, 3i + 3).
+const double* BatchedKernels(const RestorationInput& input,
+                             const std::vector<double>& scales, double factor) {
+  double* arguments = input.kernels->arguments();
+  for (size_t i = 0; i < scales.size(); ++i) {
+    const double si = factor * scales[i];
+    const double sigma = 1.0 + si * si;
+    arguments[i] = input.squared_norms[i] / (sigma * sigma);
+  }
+  return input.kernels->Evaluate();
+}
+
+bool Batched(const RestorationInput& input) {
+  return input.kernels != nullptr && input.kernels->vectorized();
+}
+
 }  // namespace
 
 void ScaledObjective(const RestorationInput& input,
                      const std::vector<double>& scales, double* f, double* h) {
   double fsum = input.plain_cost, hsum = 0.0;
+  const double* batch = Batched(input) ? BatchedKernels(input, scales, 1.0) : nullptr;
   for (size_t i = 0; i < scales.size(); ++i) {
     const double sigma = 1.0 + scales[i] * scales[i];
     double rho0, w;
-    Kernel(input.losses[i], input.squared_norms[i] / (sigma * sigma), &rho0,
-           &w);
+    if (batch != nullptr) {
+      rho0 = batch[3 * i];
+    } else {
+      Kernel(input.losses[i], input.squared_norms[i] / (sigma * sigma), &rho0,
+             &w);
+    }
     fsum += 0.5 * rho0;
     hsum += scales[i] * scales[i];
   }
@@ -55,12 +77,19 @@ RestorationResult ComputeRestorationStep(const RestorationInput& input,
     double grad_s_dot_h = 0.0, grad_s_norm2 = 0.0;
     std::copy(input.plain_gradient.begin(), input.plain_gradient.end(),
               gradient->begin());
+    const double* batch =
+        Batched(input) ? BatchedKernels(input, input.scales, 1.0 - gamma) : nullptr;
     for (int i = 0; i < n; ++i) {
       const double si = (1.0 - gamma) * input.scales[i];
       const double sigma = 1.0 + si * si;
       const double r2 = input.squared_norms[i];
       double rho0, w;
-      Kernel(input.losses[i], r2 / (sigma * sigma), &rho0, &w);
+      if (batch != nullptr) {
+        rho0 = batch[3 * i];
+        w = std::max(0.0, batch[3 * i + 1]);
+      } else {
+        Kernel(input.losses[i], r2 / (sigma * sigma), &rho0, &w);
+      }
       f += 0.5 * rho0;
       h += si * si;
       // ∂f_i/∂θ = ρ'/σ² · J_iᵀr_i;  ∂f_i/∂s_i = −2 s_i ρ' ‖r_i‖² / σ³.

@@ -16,6 +16,7 @@
 
 #include "ceres/loss_function.h"
 #include "ceres_asker/internal/filter.h"
+#include "ceres_asker/internal/kernel_batch.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -35,6 +36,9 @@ class WeightedRobustGradients {
 struct RestorationInput {
   // Per robust block: its loss, ‖r_i‖², and s_i.
   std::vector<const ceres::LossFunction*> losses;
+  // Optional (not owned): the same losses batched, used where vectorized():
+  // each grid point then evaluates every kernel in one pass.
+  const KernelBatch* kernels = nullptr;
   std::vector<double> squared_norms;
   std::vector<double> scales;
   // Per robust block, J_iᵀ r_i in tangent coordinates: either through

@@ -148,38 +148,44 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
 
 /// A Python callable as the loss, in SciPy's convention: loss(z) returns
 /// the (3, k) array ρ(z), ρ'(z), ρ''(z) at the array z = (f / c)², and the
-/// cost is ½ Σ c² ρ(z_i). A ceres::LossFunction is evaluated per residual
-/// block, so each call passes one z (k = 1), with the GIL taken: much
-/// slower than the named losses (docs/PYTHON.md). What the callable raises,
-/// or a wrong shape, is kept by the shared evaluation (the solve stops,
-/// least_squares re-raises it) and ρ is NaN, which the minimiser refuses.
-class PythonLoss final : public ceres::LossFunction {
+/// cost is ½ Σ c² ρ(z_i). As a VectorizedLossFunction it is called once per
+/// batch: ceres_asker evaluates every component's kernel in one call
+/// wherever it evaluates them all (k = m), with the GIL taken; a single
+/// block's kernel (k = 1) only where the solver needs one alone, and
+/// method='ceres' (Ceres calls a loss per block) always so, which is much
+/// slower (docs/PYTHON.md). What the callable raises, or a wrong shape, is
+/// kept by the shared evaluation (the solve stops, least_squares re-raises
+/// it) and ρ is NaN, which the minimiser refuses.
+class PythonLoss final : public ceres_asker::VectorizedLossFunction {
  public:
   PythonLoss(py::object loss, double f_scale)
       : loss_(std::move(loss)), c2_(f_scale * f_scale) {}
   // The evaluation that keeps an error; set before the solve.
   void set_evaluation(SharedEvaluation* evaluation) { evaluation_ = evaluation; }
 
-  void Evaluate(double s, double rho[3]) const override {
+  void EvaluateMany(int count, const double* s, double* rho) const override {
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    rho[0] = rho[1] = rho[2] = nan;
-    if (evaluation_ != nullptr && evaluation_->failed()) return;
+    std::fill(rho, rho + 3 * static_cast<size_t>(count), nan);
+    if (count <= 0 || (evaluation_ != nullptr && evaluation_->failed())) return;
     py::gil_scoped_acquire gil;
     try {
-      py::array_t<double> z(1);
-      z.mutable_data()[0] = s / c2_;
+      py::array_t<double> z(count);
+      double* zp = z.mutable_data();
+      for (int k = 0; k < count; ++k) zp[k] = s[k] / c2_;
       using Out = py::array_t<double, py::array::c_style | py::array::forcecast>;
       const Out out = py::cast<Out>(loss_(z));
-      if (out.ndim() != 2 || out.shape(0) != 3 || out.shape(1) != 1) {
+      if (out.ndim() != 2 || out.shape(0) != 3 || out.shape(1) != count) {
         PyErr_SetString(PyExc_ValueError,
                         "The return value of `loss` callable has wrong shape: "
                         "expected (3, m) for z of shape (m,).");
         throw py::error_already_set();
       }
-      const double* r = out.data();
-      rho[0] = c2_ * r[0];
-      rho[1] = r[1];
-      rho[2] = r[2] / c2_;
+      const double* r = out.data();  // rows ρ, ρ', ρ''
+      for (int k = 0; k < count; ++k) {
+        rho[3 * k] = c2_ * r[k];
+        rho[3 * k + 1] = r[count + k];
+        rho[3 * k + 2] = r[2 * count + k] / c2_;
+      }
     } catch (py::error_already_set& error) {
       Keep(std::move(error));
     } catch (const std::exception& e) {  // py::cast_error and the like
@@ -536,12 +542,16 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
     scales[i] = b.scale;
   }
   if (loss_function != nullptr && summary.robust_blocks.empty()) {
-    // Baselines that report no block states (plain Ceres): ρ'(f_i²).
-    for (int i = 0; i < m; ++i) {
-      double rho[3];
-      loss_function->Evaluate(f[i] * f[i], rho);
-      weights[i] = std::max(0.0, rho[1]);
+    // Baselines that report no block states (plain Ceres): ρ'(f_i²), a
+    // callable loss in one call.
+    std::vector<double> z(m), rho(3 * static_cast<size_t>(m));
+    for (int i = 0; i < m; ++i) z[i] = f[i] * f[i];
+    if (python_loss != nullptr) {
+      python_loss->EvaluateMany(m, z.data(), rho.data());
+    } else {
+      for (int i = 0; i < m; ++i) loss_function->Evaluate(z[i], &rho[3 * i]);
     }
+    for (int i = 0; i < m; ++i) weights[i] = std::max(0.0, rho[3 * i + 1]);
     rethrow_errors();  // (a callable loss may raise here too)
   }
 

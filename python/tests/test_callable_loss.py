@@ -59,6 +59,29 @@ def test_a_callable_loss_with_jac_sparsity():
     np.testing.assert_allclose(mine.x, named.x, rtol=1e-9)
 
 
+@pytest.mark.parametrize("method", ["asker", "irls", "gnc", "moo"])
+def test_a_callable_loss_is_called_with_every_residual_at_once(method):
+    # As SciPy calls it: once per pass over the residuals with the whole
+    # array, not once per residual (method='ceres' is the exception: Ceres
+    # evaluates a loss per residual block).
+    m = 300
+    fun, jac, start, _ = line_problem(2, 0.4, n=m)
+    sizes = []
+
+    def recording(z):
+        sizes.append(len(z))
+        return cauchy(z)
+
+    r = ceres_asker.least_squares(fun, start, jac=jac, loss=recording, method=method)
+    named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", method=method)
+    np.testing.assert_array_equal(r.x, named.x)
+    assert r.nit == named.nit
+    full = sum(size == m for size in sizes)
+    assert full >= r.nit and full <= 12 * (r.nit + 1), (full, r.nit)
+    # The few single-residual calls (a block's own search) do not scale with m.
+    assert len(sizes) - full < 50, sizes
+
+
 def test_the_shape_is_checked_at_x0_as_scipy_does():
     fun, jac, start, _ = line_problem(0, 0.3, n=40)
     with pytest.raises(ValueError, match=r"`loss` callable has wrong shape.*\(3, 40\)"):
@@ -75,7 +98,7 @@ def test_an_exception_in_the_loss_reaches_the_caller_mid_solve():
 
     def exploding(z):
         calls[0] += 1
-        if calls[0] > 200:
+        if calls[0] > 5:  # (a solve calls it once per pass over the residuals)
             raise Boom("loss gave up")
         return cauchy(z)
 
@@ -90,7 +113,7 @@ def test_a_wrong_shape_mid_solve_is_a_value_error():
 
     def changing(z):
         calls[0] += 1
-        return cauchy(z) if calls[0] <= 100 else np.zeros(3)
+        return cauchy(z) if calls[0] <= 5 else np.zeros(3)
 
     with pytest.raises(ValueError, match="`loss` callable has wrong shape"):
         ceres_asker.least_squares(fun, start, jac=jac, loss=changing)

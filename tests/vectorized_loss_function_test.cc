@@ -1,0 +1,202 @@
+// VectorizedLossFunction: the solver evaluates the kernels of a run of blocks
+// sharing one in a single call, and the result is the one-by-one result to
+// the bit.
+#include "ceres_asker/vectorized_loss_function.h"
+
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "ceres/ceres.h"
+#include "ceres_asker/ceres_asker.h"
+#include "ceres_asker/internal/kernel_batch.h"
+#include "gtest/gtest.h"
+
+namespace ceres_asker {
+namespace {
+
+// Delegates to a plain loss and counts how it is called.
+class CountingVectorizedLoss final : public VectorizedLossFunction {
+ public:
+  explicit CountingVectorizedLoss(const ceres::LossFunction* inner) : inner_(inner) {}
+  void EvaluateMany(int count, const double* s, double* rho) const override {
+    ++batches;
+    batch_sizes.push_back(count);
+    for (int k = 0; k < count; ++k) inner_->Evaluate(s[k], rho + 3 * k);
+  }
+  void Evaluate(double s, double rho[3]) const override {
+    ++singles;
+    inner_->Evaluate(s, rho);
+  }
+  mutable int batches = 0;
+  mutable int singles = 0;
+  mutable std::vector<int> batch_sizes;
+
+ private:
+  const ceres::LossFunction* inner_;
+};
+
+struct LineResidual {
+  LineResidual(double x, double y) : x(x), y(y) {}
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = p[0] * x + p[1] - y;
+    return true;
+  }
+  double x, y;
+};
+
+// y = 2x + 1 with 40 % of the points on two other lines (the Python tests'
+// line problem): m one-residual blocks on one parameter block.
+struct Line {
+  double p[2] = {-0.5, 3.0};
+  ceres::Problem problem{[] {
+    ceres::Problem::Options o;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return o;
+  }()};
+  // losses[i % losses.size()] for block i (null: a plain block).
+  Line(int m, const std::vector<const ceres::LossFunction*>& losses) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-5.0, 5.0);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    for (int i = 0; i < m; ++i) {
+      const double x = u(rng);
+      const double y = i % 5 == 1   ? -x + 4.0 + noise(rng)
+                       : i % 5 == 3 ? 0.5 * x - 3.0 + noise(rng)
+                                    : 2.0 * x + 1.0 + noise(rng);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<LineResidual, 1, 2>(new LineResidual(x, y)),
+          const_cast<ceres::LossFunction*>(losses[i % losses.size()]), p);
+    }
+  }
+};
+
+Summary SolveLine(Method method, ceres::LinearSolverType solver, Line* line) {
+  Options options;
+  options.method = method;
+  options.max_num_iterations = 60;
+  options.solver_options.linear_solver_type = solver;
+  Summary summary;
+  Solve(options, &line->problem, &summary);
+  EXPECT_TRUE(summary.IsSolutionUsable()) << summary.message;
+  return summary;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void ExpectSameRun(const Summary& a, const Summary& b, const Line& la,
+                   const Line& lb, const std::string& what) {
+  EXPECT_TRUE(SameBits(la.p[0], lb.p[0]) && SameBits(la.p[1], lb.p[1]))
+      << what << ": " << la.p[0] << " " << la.p[1] << " vs " << lb.p[0] << " "
+      << lb.p[1];
+  EXPECT_EQ(a.iterations.size(), b.iterations.size()) << what;
+  EXPECT_EQ(a.termination_type, b.termination_type) << what;
+  EXPECT_DOUBLE_EQ(a.final_cost, b.final_cost) << what;
+  ASSERT_EQ(a.robust_blocks.size(), b.robust_blocks.size()) << what;
+  for (size_t k = 0; k < a.robust_blocks.size(); ++k) {
+    EXPECT_TRUE(SameBits(a.robust_blocks[k].weight, b.robust_blocks[k].weight))
+        << what << " block " << k;
+    EXPECT_TRUE(SameBits(a.robust_blocks[k].scale, b.robust_blocks[k].scale))
+        << what << " block " << k;
+  }
+  for (size_t t = 0; t < a.iterations.size() && t < b.iterations.size(); ++t) {
+    EXPECT_TRUE(SameBits(a.iterations[t].cost, b.iterations[t].cost))
+        << what << " iteration " << t;
+  }
+}
+
+TEST(VectorizedLossFunction, EveryMethodRunsAsWithTheLossItself) {
+  SmoothTruncatedLoss kernel(1.0);
+  for (Method method : {Method::kAsker, Method::kIrls, Method::kGnc, Method::kLmMoo}) {
+    for (ceres::LinearSolverType solver : {ceres::DENSE_NORMAL_CHOLESKY, ceres::DENSE_QR}) {
+      const std::string what = std::string(MethodToString(method)) + " " +
+                               ceres::LinearSolverTypeToString(solver);
+      CountingVectorizedLoss vectorized(&kernel);
+      Line plain(200, {&kernel}), batched(200, {&vectorized});
+      const Summary a = SolveLine(method, solver, &plain);
+      const Summary b = SolveLine(method, solver, &batched);
+      ExpectSameRun(a, b, plain, batched, what);
+      EXPECT_GT(vectorized.batches, 0) << what;
+      // ASKER finds the line through the inliers (2, 1).
+      if (method == Method::kAsker) {
+        EXPECT_NEAR(batched.p[0], 2.0, 0.05) << what;
+        EXPECT_NEAR(batched.p[1], 1.0, 0.05) << what;
+      }
+    }
+  }
+}
+
+// The kernels are batched wherever every block's is evaluated: the calls
+// for a single block do not grow with the number of blocks.
+TEST(VectorizedLossFunction, SingleBlockCallsDoNotGrowWithTheProblem) {
+  SmoothTruncatedLoss kernel(1.0);
+  for (Method method : {Method::kAsker, Method::kIrls, Method::kGnc, Method::kLmMoo}) {
+    int singles[2], batches[2];
+    size_t iterations[2];
+    const int sizes[2] = {100, 1000};
+    for (int k = 0; k < 2; ++k) {
+      CountingVectorizedLoss vectorized(&kernel);
+      Line line(sizes[k], {&vectorized});
+      const Summary s = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &line);
+      singles[k] = vectorized.singles;
+      batches[k] = vectorized.batches;
+      iterations[k] = s.iterations.size();
+      for (int size : vectorized.batch_sizes) EXPECT_EQ(size, sizes[k]);
+    }
+    const std::string what = MethodToString(method);
+    EXPECT_GE(batches[0], static_cast<int>(iterations[0]) - 1) << what;
+    // (The kernel's convexity probes at the start are per loss, not per block.)
+    EXPECT_LE(singles[1], singles[0] + 4 * static_cast<int>(iterations[1])) << what;
+    EXPECT_LT(singles[1], sizes[1]) << what;
+  }
+}
+
+// Runs of blocks: consecutive blocks sharing a vectorized loss are one batch;
+// plain blocks and other losses between them keep their own evaluations.
+TEST(VectorizedLossFunction, MixedLossesRunAsWithTheLossesThemselves) {
+  SmoothTruncatedLoss kernel(1.0);
+  ceres::CauchyLoss cauchy(0.5);
+  CountingVectorizedLoss vectorized(&kernel);
+  CountingVectorizedLoss other(&cauchy);
+  // Block i gets losses[i % 5]: the plain blocks (null) are not robust, so
+  // the robust blocks run kernel, kernel, cauchy, cauchy-vectorized, ...
+  Line plain(150, {&kernel, &kernel, nullptr, &cauchy, &cauchy});
+  Line batched(150, {&vectorized, &vectorized, nullptr, &cauchy, &other});
+  const Summary a = SolveLine(Method::kAsker, ceres::DENSE_NORMAL_CHOLESKY, &plain);
+  const Summary b = SolveLine(Method::kAsker, ceres::DENSE_NORMAL_CHOLESKY, &batched);
+  ExpectSameRun(a, b, plain, batched, "mixed");
+  EXPECT_GT(vectorized.batches, 0);
+  EXPECT_GT(other.batches, 0);
+  for (int size : vectorized.batch_sizes) EXPECT_EQ(size, 2);
+  for (int size : other.batch_sizes) EXPECT_EQ(size, 1);
+}
+
+TEST(KernelBatch, EvaluatesEveryBlockAsItsLossDoes) {
+  SmoothTruncatedLoss kernel(1.0);
+  ceres::HuberLoss huber(0.3);
+  CountingVectorizedLoss vectorized(&kernel);
+  const std::vector<const ceres::LossFunction*> losses = {
+      &vectorized, &vectorized, &vectorized, &huber, &vectorized, &huber, &huber};
+  internal::KernelBatch batch(losses);
+  ASSERT_TRUE(batch.vectorized());
+  for (size_t k = 0; k < losses.size(); ++k) batch.arguments()[k] = 0.1 + 0.4 * k;
+  const double* rho = batch.Evaluate();
+  for (size_t k = 0; k < losses.size(); ++k) {
+    double expected[3];
+    (k == 3 || k >= 5 ? static_cast<const ceres::LossFunction&>(huber) : kernel)
+        .Evaluate(0.1 + 0.4 * k, expected);
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(rho[3 * k + j], expected[j]) << k << " " << j;
+  }
+  EXPECT_EQ(vectorized.batch_sizes, (std::vector<int>{3, 1}));
+  EXPECT_EQ(vectorized.singles, 0);
+
+  // No vectorized loss: nothing to batch.
+  internal::KernelBatch none({&huber, &kernel});
+  EXPECT_FALSE(none.vectorized());
+}
+
+}  // namespace
+}  // namespace ceres_asker
