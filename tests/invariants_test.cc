@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -298,21 +299,35 @@ class AbortAt : public IterationCallback {
   int k_;
 };
 
+// Every method, plain Ceres included (whose own SOLVER_ABORT would leave
+// the start in the problem): the best iterate, the cost the problem has
+// there, and one message.
 TEST(Invariants, CallbackAbortLeavesTheBestIterateWithAnExactMessage) {
-  MixedProblem m;
-  Options options;
-  options.solver_options.linear_solver_type = ceres::DENSE_QR;
-  AbortAt abort(3);
-  options.callbacks.push_back(&abort);
-  Summary summary;
-  Solve(options, &m.problem, &summary);
-  EXPECT_EQ(summary.termination_type, ceres::USER_FAILURE);
-  EXPECT_EQ(summary.message, "User callback returned SOLVER_ABORT at iteration 3.");
-  EXPECT_TRUE(summary.IsSolutionUsable());
-  EXPECT_EQ(summary.iterations.size(), 4u);
-  double best = summary.iterations[0].cost;
-  for (const auto& r : summary.iterations) best = std::min(best, r.cost);
-  EXPECT_NEAR(summary.final_cost, best, 1e-12 * best);
+  for (Method method : {Method::kAsker, Method::kIrls, Method::kGnc, Method::kLmMoo,
+                        Method::kMhq, Method::kCeres}) {
+    MixedProblem m;
+    Options options;
+    options.method = method;
+    options.solver_options.linear_solver_type = ceres::DENSE_QR;
+    AbortAt abort(3);
+    options.callbacks.push_back(&abort);
+    Summary summary;
+    Solve(options, &m.problem, &summary);
+    const std::string what = MethodToString(method);
+    EXPECT_EQ(summary.termination_type, ceres::USER_FAILURE) << what;
+    EXPECT_EQ(summary.message, "User callback returned SOLVER_ABORT at iteration 3.")
+        << what;
+    EXPECT_TRUE(summary.IsSolutionUsable()) << what;
+    EXPECT_EQ(summary.iterations.size(), 4u) << what;
+    double best = summary.iterations[0].cost;
+    for (const auto& r : summary.iterations) best = std::min(best, r.cost);
+    EXPECT_LT(best, summary.iterations[0].cost) << what;
+    EXPECT_NEAR(summary.final_cost, best, 1e-12 * best) << what;
+    double cost = 0.0;
+    m.problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr,
+                       nullptr);
+    EXPECT_NEAR(cost, best, 1e-12 * best) << what;
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "ceres/loss_function.h"
 #include "ceres_asker/internal/minimizer.h"
@@ -268,15 +269,26 @@ class CeresRecorder final : public ceres::IterationCallback {
     summary_->iterations.push_back(r);
     for (ceres_asker::IterationCallback* c : options_.callbacks) {
       const ceres::CallbackReturnType ret = (*c)(r);
+      if (ret == ceres::SOLVER_ABORT) {
+        // Ceres leaves the parameters at the start on SOLVER_ABORT; every
+        // ceres_asker method leaves the best iterate (options.h). Ceres
+        // writes back its best iterate when told to terminate successfully,
+        // and RunCeres reports the abort.
+        aborted_at_ = s.iteration;
+        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+      }
       if (ret != ceres::SOLVER_CONTINUE) return ret;
     }
     return ceres::SOLVER_CONTINUE;
   }
+  // The iteration at which a callback returned SOLVER_ABORT, or −1.
+  int aborted_at() const { return aborted_at_; }
 
  private:
   const Options& options_;
   Summary* summary_;
   double best_ = 0.0;
+  int aborted_at_ = -1;
 };
 
 }  // namespace
@@ -300,6 +312,11 @@ void RunCeres(const Options& options, ceres::Problem* problem,
   ceres::Solve(ceres_options, problem, &ceres_summary);
   summary->termination_type = ceres_summary.termination_type;
   summary->message = ceres_summary.message;
+  if (recorder.aborted_at() >= 0) {  // (the other methods' message)
+    summary->termination_type = ceres::USER_FAILURE;
+    summary->message = "User callback returned SOLVER_ABORT at iteration " +
+                       std::to_string(recorder.aborted_at()) + ".";
+  }
   summary->initial_cost = ceres_summary.initial_cost;
   summary->final_cost = ceres_summary.final_cost;
   summary->num_residual_blocks = ceres_summary.num_residual_blocks;

@@ -182,3 +182,24 @@ def test_ctrl_c_inside_fun_stops_the_solve_too():
     assert len(calls) == 10
     r = info.value.result
     assert r.status == -2 and r.cost <= r.initial_cost
+
+
+@pytest.mark.parametrize("method", ["asker", "irls", "ceres"])
+def test_ctrl_c_from_the_callback_keeps_the_best_iterate(method):
+    # Plain Ceres (method='ceres') would leave x0 on its SOLVER_ABORT; the
+    # result must be the best iterate whatever the method.
+    fun, jac, start, _ = circle_problem(0, 0.3, n=400)
+
+    def press_ctrl_c_at_3(info):
+        if info["iteration"] == 3:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt) as info:
+        least_squares(fun, start, jac=jac, loss="cauchy", f_scale=0.25, method=method,
+                      callback=press_ctrl_c_at_3)
+    r = info.value.result
+    assert r.status == -2 and r.nit == 3  # (raised inside the callback)
+    assert r.cost == pytest.approx(np.min(r.trace.best_cost), rel=1e-12)
+    assert r.cost < r.initial_cost
+    assert not np.array_equal(r.x, start)
+    np.testing.assert_allclose(r.fun, fun(r.x))

@@ -2,7 +2,9 @@
 optimize_pose_graph): called once per iteration with its info, True or
 StopIteration stops the solve with the best iterate, any other exception
 reaches the caller, for ceres_asker's methods and for plain Ceres."""
+import os
 import re
+import signal
 
 import numpy as np
 import pytest
@@ -130,3 +132,51 @@ def test_the_drop_in_calls_the_callback_in_both_parts(stop_at):
     assert r.summary.termination == "USER_SUCCESS"
     assert seen[-1] == stop_at and seen == sorted(set(seen))
     assert r.cost <= r.initial_cost
+
+
+def interrupt_at(k):
+    """A callback that sends Ctrl-C to this process at iteration k: the
+    solve stops at the next iteration's check."""
+    def callback(info):
+        if info["iteration"] == k:
+            os.kill(os.getpid(), signal.SIGINT)
+    return callback
+
+
+@pytest.mark.parametrize("solve,method,k", [
+    pytest.param(bal_solve, "ceres", 3, id="bundle_adjust-ceres"),
+    # 38: in the drop-in's Ceres part (test_the_drop_in_calls_the_callback_in_both_parts)
+    pytest.param(bal_solve, "drop_in", 38, id="bundle_adjust-drop_in"),
+    # (its first four steps are refused)
+    pytest.param(colmap_solve, "ceres_trivial", 8, id="colmap-ceres_trivial"),
+    pytest.param(pose_graph_solve, "ceres_cauchy", 3, id="pose_graph-ceres_cauchy"),
+    pytest.param(bal_solve, "asker", 3, id="bundle_adjust-asker"),
+])
+def test_ctrl_c_in_a_ceres_solve_keeps_the_best_iterate(solve, method, k):
+    # On SOLVER_ABORT Ceres leaves the parameters where its solve started;
+    # a Ctrl-C must leave the best iterate of the whole run, as it does in
+    # ceres_asker's own methods.
+    with pytest.raises(KeyboardInterrupt) as info:
+        solve(method, interrupt_at(k), max_iterations=40)
+    r = info.value.result
+    assert r.summary.termination == "USER_FAILURE"
+    costs = np.asarray(r.summary.trace.cost)
+    assert len(costs) >= k + 1
+    assert r.cost == pytest.approx(costs.min(), rel=1e-12)
+    assert r.cost < costs[0]
+    if method == "drop_in":
+        # Below the graduation's best too: the Ceres part's progress is kept.
+        full = bal_solve("drop_in", None, max_iterations=40)
+        graduated = int(re.search(r"ASKER graduated .* for (\d+) iterations",
+                                  full.message).group(1))
+        assert graduated < k
+        assert r.cost < costs[:graduated + 1].min()
+    if solve is bal_solve:
+        # The arrays hold that iterate: its cost, evaluated afresh.
+        start, _, _ = ceres_asker.synthetic_bal_scene(num_cameras=6, num_points=120,
+                                                      outlier_fraction=0.3, seed=3)
+        loss = "cauchy" if method == "ceres" else "smooth_truncated"
+        again = ceres_asker.bundle_adjust(r.cameras, r.points, start.observations,
+                                          camera_model="ssba", method="irls", loss=loss,
+                                          max_iterations=1)
+        assert again.initial_cost == pytest.approx(r.cost, rel=1e-12)
