@@ -10,6 +10,7 @@
 #include "ceres/ceres.h"
 #include "ceres_asker/ceres_asker.h"
 #include "gtest/gtest.h"
+#include "tests/line_residual.h"
 #include "tests/mean_residual.h"
 
 namespace ceres_asker {
@@ -25,6 +26,7 @@ ceres::Problem::Options NonOwningLoss() {
 
 // ---- Act 1: a 1-D robust mean with a competing outlier cluster -----------
 
+using testing_util::LineResidual;
 using testing_util::MeanResidual;
 
 std::vector<double> TwoClusters() {
@@ -95,16 +97,6 @@ TEST(RobustMean, ThreeActs) {
 }
 
 // ---- Act 2: a line fit with 40 % structured outliers ---------------------
-
-struct LineResidual {
-  LineResidual(double x, double y) : x(x), y(y) {}
-  template <typename T>
-  bool operator()(const T* line, T* r) const {
-    r[0] = line[0] * x + line[1] - y;
-    return true;
-  }
-  double x, y;
-};
 
 struct LineData {
   std::vector<double> x, y;

@@ -13,6 +13,7 @@
 #include "ceres_asker/ceres_asker.h"
 #include "ceres_asker/internal/kernel_batch.h"
 #include "gtest/gtest.h"
+#include "tests/line_residual.h"
 
 namespace ceres_asker {
 namespace {
@@ -38,15 +39,7 @@ class CountingVectorizedLoss final : public VectorizedLossFunction {
   const ceres::LossFunction* inner_;
 };
 
-struct LineResidual {
-  LineResidual(double x, double y) : x(x), y(y) {}
-  template <typename T>
-  bool operator()(const T* p, T* r) const {
-    r[0] = p[0] * x + p[1] - y;
-    return true;
-  }
-  double x, y;
-};
+using testing_util::LineResidual;
 
 // y = 2x + 1 with 40 % of the points on two other lines (the Python tests'
 // line problem): m one-residual blocks on one parameter block.

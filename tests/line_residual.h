@@ -1,0 +1,21 @@
+// r = a x + b − y for the line (a, b): the tests' robust line fits.
+#ifndef CERES_ASKER_TESTS_LINE_RESIDUAL_H_
+#define CERES_ASKER_TESTS_LINE_RESIDUAL_H_
+
+namespace ceres_asker {
+namespace testing_util {
+
+struct LineResidual {
+  LineResidual(double x, double y) : x(x), y(y) {}
+  template <typename T>
+  bool operator()(const T* line, T* r) const {
+    r[0] = line[0] * x + line[1] - y;
+    return true;
+  }
+  double x, y;
+};
+
+}  // namespace testing_util
+}  // namespace ceres_asker
+
+#endif  // CERES_ASKER_TESTS_LINE_RESIDUAL_H_
