@@ -517,6 +517,60 @@ TEST(DropIn, CallbackTerminationStands) {
   EXPECT_EQ(summary.iterations.size(), 4u);
 }
 
+// A callback's SOLVER_ABORT, in the graduation or in the Ceres part: the
+// problem holds the best iterate of the whole run (Ceres' own abort would
+// leave the start of its part), reported as Ceres reports an abort.
+TEST(DropIn, AnAbortInEitherPartLeavesTheBestIterate) {
+  struct AbortAt final : public ceres::IterationCallback {
+    explicit AbortAt(int k) : k(k) {}
+    ceres::CallbackReturnType operator()(
+        const ceres::IterationSummary& s) override {
+      return s.iteration == k ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+    int k;
+  };
+  ceres::Solver::Options options;
+  options.max_num_iterations = 60;
+  options.function_tolerance = 1e-12;  // a Ceres part of several iterations
+  ceres::Solver::Summary full;
+  {
+    CurveFit fit(true, true);
+    ceres::Problem problem;
+    fit.Build(&problem);
+    ceres_asker::Solve(options, &problem, &full);
+  }
+  int graduated = -1;
+  const std::string marker = "graduated ";
+  const size_t at = full.message.find(" for ", full.message.find(marker));
+  ASSERT_NE(at, std::string::npos) << full.message;
+  graduated = std::stoi(full.message.substr(at + 5));
+  const int total = static_cast<int>(full.iterations.size()) - 1;
+  ASSERT_GE(total - graduated, 3) << full.message;
+  for (int k : {2, graduated + 2}) {
+    AbortAt abort(k);
+    ceres::Solver::Options o = options;
+    o.callbacks.push_back(&abort);
+    CurveFit fit(true, true);
+    ceres::Problem problem;
+    fit.Build(&problem);
+    ceres::Solver::Summary summary;
+    ceres_asker::Solve(o, &problem, &summary);
+    EXPECT_EQ(summary.termination_type, ceres::USER_FAILURE) << k << summary.message;
+    ASSERT_EQ(summary.iterations.size(), static_cast<size_t>(k + 1)) << k;
+    double best = summary.iterations[0].cost;
+    for (const auto& it : summary.iterations) best = std::min(best, it.cost);
+    double cost = 0.0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr,
+                     nullptr);
+    EXPECT_NEAR(cost, best, 1e-12 * best) << k;
+    EXPECT_NEAR(summary.final_cost, best, 1e-12 * best) << k;
+    // In the Ceres part: below where that part started.
+    if (k > graduated) {
+      EXPECT_LT(cost, summary.iterations[graduated].cost) << k;
+    }
+  }
+}
+
 // Options Ceres refuses are refused the same way, with Ceres' message.
 TEST(DropIn, InvalidOptionsAreCeresErrors) {
   ceres::Solver::Options options;

@@ -67,11 +67,14 @@ struct Line {
   }
 };
 
-Summary SolveLine(Method method, ceres::LinearSolverType solver, Line* line) {
+Summary SolveLine(Method method, ceres::LinearSolverType solver, Line* line,
+                  int num_threads = 1, double initial_scale = 5.0) {
   Options options;
   options.method = method;
   options.max_num_iterations = 60;
+  options.initial_scale = initial_scale;
   options.solver_options.linear_solver_type = solver;
+  options.solver_options.num_threads = num_threads;
   Summary summary;
   Solve(options, &line->problem, &summary);
   EXPECT_TRUE(summary.IsSolutionUsable()) << summary.message;
@@ -80,14 +83,24 @@ Summary SolveLine(Method method, ceres::LinearSolverType solver, Line* line) {
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-void ExpectSameRun(const Summary& a, const Summary& b, const Line& la,
-                   const Line& lb, const std::string& what) {
-  EXPECT_TRUE(SameBits(la.p[0], lb.p[0]) && SameBits(la.p[1], lb.p[1]))
-      << what << ": " << la.p[0] << " " << la.p[1] << " vs " << lb.p[0] << " "
-      << lb.p[1];
+// The same iterates to the bit; the final cost too with one thread (with
+// several, Ceres' threaded sum and ceres_asker's may differ in the last bits).
+void ExpectSameRun(const Summary& a, const Summary& b, const double* xa,
+                   const double* xb, int n, const std::string& what,
+                   int num_threads = 1) {
+  for (int j = 0; j < n; ++j) {
+    EXPECT_TRUE(SameBits(xa[j], xb[j])) << what << ": x" << j << " " << xa[j]
+                                        << " vs " << xb[j];
+  }
   EXPECT_EQ(a.iterations.size(), b.iterations.size()) << what;
   EXPECT_EQ(a.termination_type, b.termination_type) << what;
-  EXPECT_DOUBLE_EQ(a.final_cost, b.final_cost) << what;
+  EXPECT_EQ(a.num_restoration_steps, b.num_restoration_steps) << what;
+  if (num_threads == 1) {
+    EXPECT_TRUE(SameBits(a.final_cost, b.final_cost))
+        << what << ": " << a.final_cost << " vs " << b.final_cost;
+  } else {
+    EXPECT_DOUBLE_EQ(a.final_cost, b.final_cost) << what;
+  }
   ASSERT_EQ(a.robust_blocks.size(), b.robust_blocks.size()) << what;
   for (size_t k = 0; k < a.robust_blocks.size(); ++k) {
     EXPECT_TRUE(SameBits(a.robust_blocks[k].weight, b.robust_blocks[k].weight))
@@ -98,7 +111,16 @@ void ExpectSameRun(const Summary& a, const Summary& b, const Line& la,
   for (size_t t = 0; t < a.iterations.size() && t < b.iterations.size(); ++t) {
     EXPECT_TRUE(SameBits(a.iterations[t].cost, b.iterations[t].cost))
         << what << " iteration " << t;
+    EXPECT_TRUE(SameBits(a.iterations[t].f, b.iterations[t].f)) << what << " " << t;
+    EXPECT_TRUE(SameBits(a.iterations[t].h, b.iterations[t].h)) << what << " " << t;
+    EXPECT_TRUE(SameBits(a.iterations[t].gamma, b.iterations[t].gamma))
+        << what << " " << t;
   }
+}
+
+void ExpectSameRun(const Summary& a, const Summary& b, const Line& la,
+                   const Line& lb, const std::string& what, int num_threads = 1) {
+  ExpectSameRun(a, b, la.p, lb.p, 2, what, num_threads);
 }
 
 TEST(VectorizedLossFunction, EveryMethodRunsAsWithTheLossItself) {
@@ -124,8 +146,11 @@ TEST(VectorizedLossFunction, EveryMethodRunsAsWithTheLossItself) {
 
 // The kernels are batched wherever every block's is evaluated: the calls
 // for a single block do not grow with the number of blocks.
+// Both step solvers: the native one, and Ceres on the shadow problem
+// (DENSE_QR), whose linearisation computes the models block by block.
 TEST(VectorizedLossFunction, SingleBlockCallsDoNotGrowWithTheProblem) {
   SmoothTruncatedLoss kernel(1.0);
+  for (ceres::LinearSolverType solver : {ceres::DENSE_NORMAL_CHOLESKY, ceres::DENSE_QR})
   for (Method method : {Method::kAsker, Method::kIrls, Method::kGnc, Method::kLmMoo}) {
     int singles[2], batches[2];
     size_t iterations[2];
@@ -133,17 +158,89 @@ TEST(VectorizedLossFunction, SingleBlockCallsDoNotGrowWithTheProblem) {
     for (int k = 0; k < 2; ++k) {
       CountingVectorizedLoss vectorized(&kernel);
       Line line(sizes[k], {&vectorized});
-      const Summary s = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &line);
+      const Summary s = SolveLine(method, solver, &line);
       singles[k] = vectorized.singles;
       batches[k] = vectorized.batches;
       iterations[k] = s.iterations.size();
       for (int size : vectorized.batch_sizes) EXPECT_EQ(size, sizes[k]);
     }
-    const std::string what = MethodToString(method);
+    const std::string what = std::string(MethodToString(method)) + " " +
+                             ceres::LinearSolverTypeToString(solver);
     EXPECT_GE(batches[0], static_cast<int>(iterations[0]) - 1) << what;
     // (The kernel's convexity probes at the start are per loss, not per block.)
     EXPECT_LE(singles[1], singles[0] + 4 * static_cast<int>(iterations[1])) << what;
     EXPECT_LT(singles[1], sizes[1]) << what;
+  }
+}
+
+// Two threads: the iterates are the same bits.
+TEST(VectorizedLossFunction, TwoThreadsRunAsWithTheLossItself) {
+  SmoothTruncatedLoss kernel(1.0);
+  for (Method method : {Method::kAsker, Method::kIrls}) {
+    CountingVectorizedLoss vectorized(&kernel);
+    Line plain(400, {&kernel}), batched(400, {&vectorized});
+    const Summary a = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &plain, 2);
+    const Summary b = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &batched, 2);
+    ExpectSameRun(a, b, plain, batched, MethodToString(method), 2);
+  }
+}
+
+// A small s0 (σ0 = 2): the initial weight floor raises most blocks' scales,
+// the batched check and the blocks' own searches together.
+TEST(VectorizedLossFunction, RaisedInitialScalesAreTheSame) {
+  SmoothTruncatedLoss kernel(1.0);
+  CountingVectorizedLoss vectorized(&kernel);
+  Line plain(200, {&kernel}), batched(200, {&vectorized});
+  const Summary a = SolveLine(Method::kAsker, ceres::DENSE_NORMAL_CHOLESKY, &plain, 1, 1.0);
+  const Summary b = SolveLine(Method::kAsker, ceres::DENSE_NORMAL_CHOLESKY, &batched, 1, 1.0);
+  ASSERT_FALSE(a.iterations.empty());
+  EXPECT_GT(a.iterations[0].h, 200 * 1.0 * 1.5) << "no scale was raised";
+  ExpectSameRun(a, b, plain, batched, "raised");
+}
+
+// x ≤ 1.5 only (the cost function fails beyond) while the data pull x to 3:
+// every such trial is refused and a restoration follows (restoration_test).
+class MeanUpTo : public ceres::SizedCostFunction<1, 1> {
+ public:
+  explicit MeanUpTo(double v) : v_(v) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    if (p[0][0] > 1.5) return false;
+    r[0] = p[0][0] - v_;
+    if (J != nullptr && J[0] != nullptr) J[0][0] = 1.0;
+    return true;
+  }
+
+ private:
+  double v_;
+};
+
+TEST(VectorizedLossFunction, RestorationsAreTheSame) {
+  SmoothTruncatedLoss kernel(1.0);
+  for (ScaleHandling handling : {ScaleHandling::kEliminated, ScaleHandling::kExplicitBlocks}) {
+    double x[2] = {0.0, 0.0};
+    Summary summaries[2];
+    for (int k = 0; k < 2; ++k) {
+      CountingVectorizedLoss vectorized(&kernel);
+      ceres::Problem::Options po;
+      po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      ceres::Problem problem(po);
+      for (int i = 0; i < 20; ++i) {
+        problem.AddResidualBlock(new MeanUpTo(3.0 + 0.01 * i),
+                                 k == 0 ? static_cast<ceres::LossFunction*>(&kernel)
+                                        : &vectorized,
+                                 &x[k]);
+      }
+      Options options;
+      options.scale_handling = handling;
+      options.solver_options.linear_solver_type = ceres::DENSE_QR;
+      options.max_num_iterations = 40;
+      Solve(options, &problem, &summaries[k]);
+      ASSERT_TRUE(summaries[k].IsSolutionUsable()) << summaries[k].message;
+      if (k == 1) EXPECT_GT(vectorized.batches, 0);
+    }
+    ASSERT_GT(summaries[0].num_restoration_steps, 0);
+    ExpectSameRun(summaries[0], summaries[1], &x[0], &x[1], 1,
+                  handling == ScaleHandling::kEliminated ? "eliminated" : "explicit");
   }
 }
 

@@ -68,23 +68,34 @@ class GraduationCallback final : public IterationCallback {
 // The user's ceres::IterationCallback during the s = 0 part: Ceres'
 // iterations numbered on from ASKER's, and Ceres' iteration 0 (the point
 // the last ASKER iteration already reported) not repeated.
+//
+// A SOLVER_ABORT is passed to Ceres as SOLVER_TERMINATE_SUCCESSFULLY: on an
+// abort Ceres leaves the parameters where its part started, the
+// graduation's end, and the drop-in leaves the best iterate of the whole
+// run, as an abort in the graduation does (README, "Terminations"). The
+// summary then reports the abort (aborted()).
 class ContinuationCallback final : public ceres::IterationCallback {
  public:
-  ContinuationCallback(ceres::IterationCallback* callback, int offset)
-      : callback_(callback), offset_(offset) {}
+  ContinuationCallback(ceres::IterationCallback* callback, int offset,
+                       bool* aborted)
+      : callback_(callback), offset_(offset), aborted_(aborted) {}
   ceres::CallbackReturnType operator()(
       const ceres::IterationSummary& summary) override {
     if (summary.iteration == 0) return ceres::SOLVER_CONTINUE;
     ceres::IterationSummary s = summary;
     s.iteration += offset_;
     s.cumulative_time_in_seconds += offset_time_;
-    return (*callback_)(s);
+    const ceres::CallbackReturnType r = (*callback_)(s);
+    if (r != ceres::SOLVER_ABORT) return r;
+    *aborted_ = true;
+    return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
   void set_offset_time(double t) { offset_time_ = t; }
 
  private:
   ceres::IterationCallback* callback_;
   int offset_;
+  bool* aborted_;  // shared by the part's callbacks
   double offset_time_ = 0.0;
 };
 
@@ -205,15 +216,20 @@ void Solve(const ceres::Solver::Options& solver_options,
   polish.max_solver_time_in_seconds =
       std::max(0.0, solver_options.max_solver_time_in_seconds - elapsed);
   std::vector<std::unique_ptr<ContinuationCallback>> continuation_callbacks;
+  bool aborted = false;
   polish.callbacks.clear();
   for (ceres::IterationCallback* c : solver_options.callbacks) {
     continuation_callbacks.push_back(
-        std::make_unique<ContinuationCallback>(c, used));
+        std::make_unique<ContinuationCallback>(c, used, &aborted));
     continuation_callbacks.back()->set_offset_time(elapsed);
     polish.callbacks.push_back(continuation_callbacks.back().get());
   }
   ceres::Solver::Summary ceres_part;
   ceres::Solve(polish, problem, &ceres_part);
+  if (aborted) {  // as Ceres reports an abort; the problem holds the iterate
+    ceres_part.termination_type = ceres::USER_FAILURE;
+    ceres_part.message = "User callback returned SOLVER_ABORT.";
+  }
 
   // One Summary, as if one solver had run: Ceres' structure, both parts'
   // iterations, counts and times.

@@ -289,9 +289,12 @@ void Minimizer::Finish() {
                                 : options_.solver_options.num_threads;
   summary_->linear_solver_time_in_seconds = solve_time_;
   if (summary_->initial_cost >= 0.0) {
-    // The returned parameters' own cost, the way Ceres computes it; with a
-    // vectorized loss in one batch of kernels instead (Ceres would call
-    // Evaluate once per block), summed in block order.
+    // The returned parameters' own cost, the way Ceres computes it. With a
+    // vectorized loss, from one batch of kernels instead (Ceres would call
+    // Evaluate once per block), summed in block order as ProblemData::Cost
+    // sums: with several threads its last bits may differ from Ceres'
+    // threaded sum, and Ceres' final Evaluate (and the problem's
+    // EvaluationCallback in it) does not run.
     const KernelBatch& kernels = data_.kernels();
     double cost = 0.0;
     if (!kernels.vectorized()) {
@@ -301,15 +304,18 @@ void Minimizer::Finish() {
     }
     data_.EvaluateTrial(nullptr);
     const std::vector<double>& sq = data_.trial_squared_norms();
-    if (kernels.vectorized()) cost = data_.Cost(sq);
-    summary_->final_cost = cost;
     const double* batch = nullptr;
     if (kernels.vectorized()) {
       for (int k = 0; k < data_.num_robust(); ++k) {
         kernels.arguments()[k] = sq[data_.robust_blocks()[k]];
       }
       batch = kernels.Evaluate();
+      for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
+        const int k = data_.residual_blocks()[i].robust_index;
+        cost += 0.5 * (k < 0 ? sq[i] : batch[3 * k]);
+      }
     }
+    summary_->final_cost = cost;
     summary_->robust_blocks.resize(data_.num_robust());
     // ProblemData's blocks are the problem's, in GetResidualBlocks' order.
     std::vector<ceres::ResidualBlockId> ids;

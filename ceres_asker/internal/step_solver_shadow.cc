@@ -485,6 +485,10 @@ void ShadowLinearModelSolver::PrepareForEvaluation(bool evaluate_jacobians,
     // trial, change nothing.)
     if (phase_ == Phase::kAccepted || phase_ == Phase::kStarting) {
       if (phase_ == Phase::kAccepted) ++offset_level_;
+      // The models are computed block by block in Ceres' linearisation;
+      // a vectorized loss's kernels first, in one batch (the method's
+      // thread waits meanwhile: BlockModeler::PrepareModels).
+      if (step_.modeler_ != nullptr) step_.modeler_->PrepareModels();
       phase_ = Phase::kSolving;
     }
     return;

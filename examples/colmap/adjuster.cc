@@ -9,6 +9,7 @@
 #include "ceres/ceres.h"
 #include "ceres_asker/ceres_asker.h"
 #include "ceres_asker/internal/preconditioner_check.h"
+#include "examples/abort_keeps_iterate.h"
 
 namespace ceres_asker {
 namespace colmap {
@@ -28,29 +29,6 @@ void ConfigureLinearSolver(const AdjusterOptions& options, BundleAdjustmentProbl
   if (IsSchur(options.linear_solver)) solver->linear_solver_ordering = ba->PointsFirstOrdering();
   solver->num_threads = options.num_threads;
 }
-
-// Ceres puts the start back into the parameter blocks when a callback
-// aborts (USER_FAILURE: "not usable"). To end with the iterate instead, the
-// caller's callbacks are run through this one, which tells Ceres to stop
-// successfully and remembers that a callback asked to abort.
-class AbortKeepsIterate final : public ceres::IterationCallback {
- public:
-  explicit AbortKeepsIterate(const std::vector<ceres::IterationCallback*>& callbacks)
-      : callbacks_(callbacks) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    for (ceres::IterationCallback* callback : callbacks_) {
-      const ceres::CallbackReturnType r = (*callback)(summary);
-      if (r == ceres::SOLVER_ABORT) aborted_ = true;
-      if (r != ceres::SOLVER_CONTINUE) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-    }
-    return ceres::SOLVER_CONTINUE;
-  }
-  bool aborted() const { return aborted_; }
-
- private:
-  const std::vector<ceres::IterationCallback*>& callbacks_;
-  bool aborted_ = false;
-};
 
 }  // namespace
 
@@ -109,16 +87,12 @@ bool RunAdjustment(const AdjusterOptions& options, Model* model, AdjusterResult*
     ConfigureLinearSolver(options, ba.get(), &solver);
     solver.max_num_iterations = options.max_num_iterations;
     solver.minimizer_progress_to_stdout = options.progress;
-    AbortKeepsIterate callbacks(options.ceres_callbacks);
+    examples::AbortKeepsIterate callbacks(options.ceres_callbacks);
     if (!options.ceres_callbacks.empty()) solver.callbacks.push_back(&callbacks);
     ceres::Solver::Summary& summary = result->ceres_summary;
     summary = ceres::Solver::Summary();
     ceres::Solve(solver, ba->problem(), &summary);
-    if (callbacks.aborted()) {
-      // Reported as Ceres reports an abort; the problem holds the iterate.
-      summary.termination_type = ceres::USER_FAILURE;
-      summary.message = "User callback returned SOLVER_ABORT.";
-    }
+    callbacks.Report(&summary);
     if (summary.termination_type == ceres::FAILURE && summary.initial_cost < 0.0) {
       *error = summary.message;
       return false;

@@ -10,6 +10,7 @@
 #include "ceres_asker/options.h"
 #include "ceres_asker/solve.h"
 #include "ceres_asker/summary.h"
+#include "examples/abort_keeps_iterate.h"
 
 namespace ceres_asker {
 namespace pose_graph {
@@ -100,15 +101,16 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
   if (RunsOnCeres(options.method)) {
     ceres::Solver::Summary& summary = r.ceres_summary;
     ceres::Solver::Options solver_options = SolverOptions(options, pg.get());
-    solver_options.callbacks.insert(solver_options.callbacks.end(),
-                                    options.ceres_callbacks.begin(),
-                                    options.ceres_callbacks.end());
+    // The caller's callbacks; an abort still leaves Ceres' best iterate.
+    examples::AbortKeepsIterate callbacks(options.ceres_callbacks);
+    if (!options.ceres_callbacks.empty()) solver_options.callbacks.push_back(&callbacks);
     std::string invalid;
     if (!solver_options.IsValid(&invalid)) {
       *error = "ceres::Solver::Options: " + invalid;
       return false;
     }
     ceres::Solve(solver_options, pg->problem(), &summary);
+    callbacks.Report(&summary);
     r.step_linear_solver_used = "ceres";
     r.initial_cost = summary.initial_cost;
     r.final_cost = summary.final_cost;

@@ -200,9 +200,7 @@ py::dict BundleAdjust(const DoubleArray& cameras, const DoubleArray& points,
   out["initial_inlier_fraction"] = result.initial_inliers;
   out["inlier_fraction"] = result.final_inliers;
   out["time"] = result.seconds;
-  py::dict summary = SummaryDict(result.summary);
-  check.ReportAbort(&summary);
-  out["summary"] = summary;
+  out["summary"] = SummaryDict(result.summary);
   out["interrupted"] = check.interrupted();
   out["stopped_by_callback"] = check.stopped_by_callback();
   return out;

@@ -390,10 +390,8 @@ py::dict BundleAdjust(const py::dict& model_dict, const std::string& method, dou
   out["num_iterations"] = result.num_iterations;
   out["termination"] = result.termination;
   out["time"] = result.seconds;
-  py::dict summary = colmap::IsPlainCeresMethod(method) ? SummaryDict(result.ceres_summary)
-                                                       : SummaryDict(result.summary);
-  check.ReportAbort(&summary);
-  out["summary"] = summary;
+  out["summary"] = colmap::IsPlainCeresMethod(method) ? SummaryDict(result.ceres_summary)
+                                                      : SummaryDict(result.summary);
   out["interrupted"] = check.interrupted();
   out["stopped_by_callback"] = check.stopped_by_callback();
   return out;

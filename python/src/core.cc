@@ -164,9 +164,10 @@ class PythonLoss final : public ceres_asker::VectorizedLossFunction {
   void set_evaluation(SharedEvaluation* evaluation) { evaluation_ = evaluation; }
 
   void EvaluateMany(int count, const double* s, double* rho) const override {
+    if (count <= 0) return;
     const double nan = std::numeric_limits<double>::quiet_NaN();
     std::fill(rho, rho + 3 * static_cast<size_t>(count), nan);
-    if (count <= 0 || (evaluation_ != nullptr && evaluation_->failed())) return;
+    if (evaluation_ != nullptr && evaluation_->failed()) return;
     py::gil_scoped_acquire gil;
     try {
       py::array_t<double> z(count);

@@ -1,6 +1,5 @@
 #include "interrupt.h"
 
-#include <string>
 #include <utility>
 
 #include "ceres_asker/summary.h"
@@ -60,25 +59,13 @@ ceres::CallbackReturnType InterruptCheck::operator()(
 
 ceres::CallbackReturnType InterruptCheck::operator()(
     const ceres::IterationSummary& s) {
-  const ceres::CallbackReturnType r = Check([&s] {
+  return Check([&s] {
     py::dict info;
     info["iteration"] = s.iteration;
     info["cost"] = s.cost;
     info["step_is_successful"] = s.step_is_successful;
     return info;
   });
-  if (r != ceres::SOLVER_ABORT) return r;
-  // (ReportAbort in the header: Ceres then writes back its best iterate.)
-  stopped_ceres_for_an_error_ = true;
-  return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-}
-
-void InterruptCheck::ReportAbort(py::dict* summary) const {
-  if (!stopped_ceres_for_an_error_) return;
-  (*summary)["termination"] = "USER_FAILURE";
-  (*summary)["message"] = std::string(interrupted() ? "Interrupted (Ctrl-C)" : "An exception")
-                          + " stopped the Ceres solve; its best iterate is kept.";
-  (*summary)["usable"] = true;
 }
 
 bool InterruptCheck::interrupted() const {

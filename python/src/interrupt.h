@@ -69,13 +69,6 @@ class InterruptCheck final : public ceres_asker::IterationCallback,
   /// Raises what the handler raised. Call with the GIL held, if raised().
   [[noreturn]] void Rethrow();
 
-  /// As a Ceres callback, a Ctrl-C or an exception stops ceres::Solve with
-  /// SOLVER_TERMINATE_SUCCESSFULLY, not SOLVER_ABORT: on an abort Ceres
-  /// leaves the parameters where its solve started, and the functions
-  /// promise the best iterate. If it did so, this makes the summary dict
-  /// (SummaryDict's) say what happened: USER_FAILURE, the solution usable.
-  void ReportAbort(py::dict* summary) const;
-
  private:
   // make_info gives the callback's dict (called with the GIL, only if there
   // is a callback).
@@ -83,7 +76,6 @@ class InterruptCheck final : public ceres_asker::IterationCallback,
   ceres::CallbackReturnType Check(MakeInfo make_info);
   py::object callback_ = py::none();
   bool stopped_by_callback_ = false;
-  bool stopped_ceres_for_an_error_ = false;
   std::unique_ptr<py::error_already_set> error_;
 };
 

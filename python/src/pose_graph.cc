@@ -384,7 +384,6 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
   out["cost"] = result.final_cost;
   out["initial_cost"] = result.initial_cost;
   out["time"] = result.time_in_seconds;
-  check.ReportAbort(&summary);
   out["summary"] = summary;
   out["interrupted"] = check.interrupted();
   out["stopped_by_callback"] = check.stopped_by_callback();

@@ -74,7 +74,8 @@ def test_a_callable_loss_is_called_with_every_residual_at_once(method):
 
     r = ceres_asker.least_squares(fun, start, jac=jac, loss=recording, method=method)
     named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", method=method)
-    np.testing.assert_array_equal(r.x, named.x)
+    # (NumPy's log1p and Ceres' log(1 + s) may differ in the last bit.)
+    np.testing.assert_allclose(r.x, named.x, rtol=1e-12)
     assert r.nit == named.nit
     full = sum(size == m for size in sizes)
     assert full >= r.nit and full <= 12 * (r.nit + 1), (full, r.nit)

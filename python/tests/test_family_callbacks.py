@@ -171,12 +171,20 @@ def test_ctrl_c_in_a_ceres_solve_keeps_the_best_iterate(solve, method, k):
                                   full.message).group(1))
         assert graduated < k
         assert r.cost < costs[:graduated + 1].min()
+    # The arrays hold that iterate: its cost, evaluated afresh from them.
     if solve is bal_solve:
-        # The arrays hold that iterate: its cost, evaluated afresh.
         start, _, _ = ceres_asker.synthetic_bal_scene(num_cameras=6, num_points=120,
                                                       outlier_fraction=0.3, seed=3)
         loss = "cauchy" if method == "ceres" else "smooth_truncated"
         again = ceres_asker.bundle_adjust(r.cameras, r.points, start.observations,
                                           camera_model="ssba", method="irls", loss=loss,
                                           max_iterations=1)
-        assert again.initial_cost == pytest.approx(r.cost, rel=1e-12)
+    elif solve is colmap_solve:
+        again = ceres_asker.colmap_bundle_adjust(r.model, method=method, tau=2.0,
+                                                 max_iterations=1)
+    else:
+        graph, _ = ceres_asker.synthetic_pose_graph(dimension=2, num_poses=120,
+                                                    outlier_fraction=0.3)
+        again = ceres_asker.optimize_pose_graph(graph, initial=r.poses, method=method,
+                                                max_iterations=1)
+    assert again.initial_cost == pytest.approx(r.cost, rel=1e-12)
