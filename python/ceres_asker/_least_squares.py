@@ -405,7 +405,7 @@ def least_squares(
         ρ(z), ρ'(z), ρ''(z) at z = (f / f_scale)². It is checked once on the
         whole vector at x0, as SciPy does. During the solve 'asker', 'irls',
         'gnc' and 'moo' call it with the whole z, a few times per iteration
-        (about 1.3-2x a named loss's time); 'mhq' (its lifting is solved
+        (about 1.3-2.3x a named loss's time); 'mhq' (its lifting is solved
         per residual) and 'ceres' (Ceres evaluates a loss per residual
         block) call it with one z at a time, a Python call per residual and
         kernel evaluation: much slower than a named loss.
