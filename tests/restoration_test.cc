@@ -7,10 +7,13 @@
 #include "ceres/ceres.h"
 #include "ceres_asker/ceres_asker.h"
 #include "gtest/gtest.h"
+#include "tests/mean_up_to.h"
 
 namespace ceres_asker {
 namespace internal {
 namespace {
+
+using testing_util::MeanUpTo;
 
 // Two robust blocks over a 2-d θ and one plain block, written out by hand.
 struct HandCase {
@@ -140,23 +143,6 @@ TEST(Restoration, HalvesTheScalesWhenNoGridPointIsAcceptable) {
   EXPECT_EQ(r.h, h);
 }
 
-// In a full run, a restoration never moves θ. Trial points beyond x = 1.5
-// cannot be evaluated (the cost function returns false there), while the
-// data pull x towards 3: every such trial is refused and a restoration
-// follows.
-class MeanUpTo : public ceres::SizedCostFunction<1, 1> {
- public:
-  explicit MeanUpTo(double v) : v_(v) {}
-  bool Evaluate(double const* const* p, double* r, double** J) const override {
-    if (p[0][0] > 1.5) return false;
-    r[0] = p[0][0] - v_;
-    if (J != nullptr && J[0] != nullptr) J[0][0] = 1.0;
-    return true;
-  }
- private:
-  double v_;
-};
-
 class RecordTheta : public IterationCallback {
  public:
   explicit RecordTheta(const double* x) : x_(x) {}
@@ -173,6 +159,9 @@ class RecordTheta : public IterationCallback {
   const double* x_;
 };
 
+// In a full run, a restoration never moves θ. Trial points beyond x = 1.5
+// cannot be evaluated (MeanUpTo returns false there), while the data pull
+// x towards 3: every such trial is refused and a restoration follows.
 TEST(Restoration, LeavesThetaUnchangedInAFullRun) {
   for (ScaleHandling handling :
        {ScaleHandling::kEliminated, ScaleHandling::kExplicitBlocks}) {

@@ -13,10 +13,13 @@
 #include "ceres_asker/ceres_asker.h"
 #include "ceres_asker/internal/kernel_batch.h"
 #include "gtest/gtest.h"
+#include "tests/mean_up_to.h"
 #include "tests/line_residual.h"
 
 namespace ceres_asker {
 namespace {
+
+using testing_util::MeanUpTo;
 
 // Delegates to a plain loss and counts how it is called.
 class CountingVectorizedLoss final : public VectorizedLossFunction {
@@ -198,22 +201,8 @@ TEST(VectorizedLossFunction, RaisedInitialScalesAreTheSame) {
   ExpectSameRun(a, b, plain, batched, "raised");
 }
 
-// x ≤ 1.5 only (the cost function fails beyond) while the data pull x to 3:
-// every such trial is refused and a restoration follows (restoration_test).
-class MeanUpTo : public ceres::SizedCostFunction<1, 1> {
- public:
-  explicit MeanUpTo(double v) : v_(v) {}
-  bool Evaluate(double const* const* p, double* r, double** J) const override {
-    if (p[0][0] > 1.5) return false;
-    r[0] = p[0][0] - v_;
-    if (J != nullptr && J[0] != nullptr) J[0][0] = 1.0;
-    return true;
-  }
-
- private:
-  double v_;
-};
-
+// MeanUpTo: x ≤ 1.5 only while the data pull x to 3, so every trial past
+// 1.5 is refused and a restoration follows.
 TEST(VectorizedLossFunction, RestorationsAreTheSame) {
   SmoothTruncatedLoss kernel(1.0);
   for (ScaleHandling handling : {ScaleHandling::kEliminated, ScaleHandling::kExplicitBlocks}) {
