@@ -184,7 +184,19 @@ TEST(VectorizedLossFunction, TwoThreadsRunAsWithTheLossItself) {
     Line plain(400, {&kernel}), batched(400, {&vectorized});
     const Summary a = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &plain, 2);
     const Summary b = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &batched, 2);
-    ExpectSameRun(a, b, plain, batched, MethodToString(method), 2);
+    const std::string what = MethodToString(method);
+    // Two threads were used, the kernels were batched (every batch the
+    // whole problem), and the run went somewhere.
+    EXPECT_EQ(a.num_threads_used, 2) << what;
+    EXPECT_EQ(b.num_threads_used, 2) << what;
+    EXPECT_GT(vectorized.batches, 0) << what;
+    for (int size : vectorized.batch_sizes) EXPECT_EQ(size, 400) << what;
+    EXPECT_GT(b.iterations.size(), 2u) << what;
+    EXPECT_LT(b.final_cost, b.initial_cost) << what;
+    // The same parameters to the bit, and the rest of the run.
+    EXPECT_TRUE(SameBits(plain.p[0], batched.p[0]) && SameBits(plain.p[1], batched.p[1]))
+        << what;
+    ExpectSameRun(a, b, plain, batched, what, 2);
   }
 }
 
