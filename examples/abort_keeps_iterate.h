@@ -30,7 +30,6 @@ class AbortKeepsIterate final : public ceres::IterationCallback {
     }
     return ceres::SOLVER_CONTINUE;
   }
-  bool aborted() const { return aborted_; }
   // After the solve: an abort is reported as Ceres reports one, while the
   // problem holds the iterate.
   void Report(ceres::Solver::Summary* summary) const {

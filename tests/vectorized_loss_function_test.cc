@@ -273,8 +273,7 @@ TEST(KernelBatch, EvaluatesEveryBlockAsItsLossDoes) {
       &vectorized, &vectorized, &vectorized, &huber, &vectorized, &huber, &huber};
   internal::KernelBatch batch(losses);
   ASSERT_TRUE(batch.vectorized());
-  for (size_t k = 0; k < losses.size(); ++k) batch.arguments()[k] = 0.1 + 0.4 * k;
-  const double* rho = batch.Evaluate();
+  const double* rho = batch.Evaluate([](int k) { return 0.1 + 0.4 * k; });
   for (size_t k = 0; k < losses.size(); ++k) {
     double expected[3];
     (k == 3 || k >= 5 ? static_cast<const ceres::LossFunction&>(huber) : kernel)

@@ -20,6 +20,19 @@ namespace {
 // b_i / α_i, with b_i = ∂e_i/∂s_i = −(2s/σ) e_i, e_i = α r_i and σ = 1 + s².
 double ScaleDerivative(double s) { return -2.0 * s / (1.0 + s * s); }
 
+// Robust block k's kernel argument ‖r‖²/σ², σ = 1 + s_k², as a function of
+// k for KernelBatch (Model()'s argument, to the bit).
+struct ScaledArgument {
+  const ProblemData& data;
+  const std::vector<double>& squared_norms;
+  const std::vector<double>& scales;
+  double operator()(int k) const {
+    const double s = scales[k];
+    const double sigma = 1.0 + s * s;
+    return squared_norms[data.robust_blocks()[k]] / (sigma * sigma);
+  }
+};
+
 // The restoration's weighted Σ w_k J_kᵀ r_k, straight from the ProblemData's
 // linearisation (weights per residual block, zero for the plain ones).
 class ProblemDataRobustGradients final : public WeightedRobustGradients {
@@ -93,15 +106,9 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
   // Vectorized losses: every ρ' that Model() will ask for, in one batch
   // (a pass at the same point and scales evaluates nothing again).
   void PrepareModels() const override {
-    const KernelBatch& kernels = data_.kernels();
-    if (!kernels.vectorized()) return;
-    double* arguments = kernels.arguments();
-    for (int k = 0; k < data_.num_robust(); ++k) {
-      const double s = scales_[k];
-      const double sigma = 1.0 + s * s;
-      arguments[k] = data_.squared_norm(data_.robust_blocks()[k]) / (sigma * sigma);
-    }
-    model_derivatives_.Update(kernels, data_.num_robust());
+    if (!data_.kernels().vectorized()) return;
+    model_derivatives_.Update(data_.kernels(),
+                              ScaledArgument{data_, data_.squared_norms(), scales_});
   }
 
  private:
@@ -118,12 +125,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     const KernelBatch& kernels = data_.kernels();
     if (kernels.vectorized()) {
       // The loop below, with the kernels evaluated in one batch first.
-      double* arguments = kernels.arguments();
-      for (int k = 0; k < data_.num_robust(); ++k) {
-        const double sigma = 1.0 + scales[k] * scales[k];
-        arguments[k] = squared_norms[data_.robust_blocks()[k]] / (sigma * sigma);
-      }
-      const double* rho = kernels.Evaluate();
+      const double* rho = kernels.Evaluate(ScaledArgument{data_, squared_norms, scales});
       for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
         const int k = data_.residual_blocks()[i].robust_index;
         if (k < 0) {
@@ -324,15 +326,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     double z_star = -1.0;  // searched for when a block of last_loss needs it
     // Vectorized losses: every block's weight at its σ0 in one batch (the
     // blocks that need more are few, and search one by one).
-    const double* batch = nullptr;
-    if (data_.kernels().vectorized()) {
-      for (int k = 0; k < data_.num_robust(); ++k) {
-        const double sigma = 1.0 + scales_[k] * scales_[k];
-        data_.kernels().arguments()[k] =
-            data_.squared_norm(data_.robust_blocks()[k]) / (sigma * sigma);
-      }
-      batch = data_.kernels().Evaluate();
-    }
+    const double* batch =
+        data_.kernels().vectorized()
+            ? data_.kernels().Evaluate(ScaledArgument{data_, data_.squared_norms(), scales_})
+            : nullptr;
     for (int k = 0; k < data_.num_robust(); ++k) {
       const int i = data_.robust_blocks()[k];
       const ceres::LossFunction& loss = *data_.residual_blocks()[i].loss_function;

@@ -14,6 +14,15 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
+// Robust block k's kernel argument ‖r‖²/η², as a function of k for
+// KernelBatch.
+struct LevelArgument {
+  const ProblemData& data;
+  const std::vector<double>& squared_norms;
+  double eta2;
+  double operator()(int k) const { return squared_norms[data.robust_blocks()[k]] / eta2; }
+};
+
 class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
  public:
   IrlsFamilyMinimizer(const Options& options, ceres::Problem* problem,
@@ -43,13 +52,10 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
 
   // Vectorized losses: Model()'s ρ' in one batch.
   void PrepareModels() const override {
-    const KernelBatch& kernels = data_.kernels();
-    if (!kernels.vectorized()) return;
-    const double eta2 = std::ldexp(1.0, 2 * model_level_);
-    for (int k = 0; k < data_.num_robust(); ++k) {
-      kernels.arguments()[k] = data_.squared_norm(data_.robust_blocks()[k]) / eta2;
-    }
-    model_derivatives_.Update(kernels, data_.num_robust());
+    if (!data_.kernels().vectorized()) return;
+    model_derivatives_.Update(
+        data_.kernels(),
+        LevelArgument{data_, data_.squared_norms(), std::ldexp(1.0, 2 * model_level_)});
   }
 
  private:
@@ -79,13 +85,10 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
   // Vectorized losses: ρ, ρ', ρ'' of every robust block at ‖r‖²/η², in one
   // batch (kernel_batch.h); null otherwise (the caller evaluates per block).
   const double* Batch(const std::vector<double>& squared_norms, double eta2) const {
-    const KernelBatch& kernels = data_.kernels();
-    if (!kernels.vectorized()) return nullptr;
-    for (int k = 0; k < data_.num_robust(); ++k) {
-      kernels.arguments()[k] = squared_norms[data_.robust_blocks()[k]] / eta2;
-    }
-    return kernels.Evaluate();
+    if (!data_.kernels().vectorized()) return nullptr;
+    return data_.kernels().Evaluate(LevelArgument{data_, squared_norms, eta2});
   }
+
 
   // ρ_k'(‖r‖²) = ρ'(‖r‖²/η_k²), clamped to ≥ 0; plain blocks weigh 1.
   void LevelWeights(int level, std::vector<double>* weights) const {

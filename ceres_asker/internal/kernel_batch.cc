@@ -1,8 +1,5 @@
 #include "ceres_asker/internal/kernel_batch.h"
 
-#include <algorithm>
-#include <limits>
-
 #include "ceres_asker/vectorized_loss_function.h"
 
 namespace ceres_asker {
@@ -47,7 +44,7 @@ KernelBatch::KernelBatch(const std::vector<const ceres::LossFunction*>& losses)
   rho_.assign(3 * static_cast<size_t>(n), 0.0);
 }
 
-const double* KernelBatch::Evaluate() const {
+const double* KernelBatch::EvaluateArguments() const {
   const double* arguments = arguments_.data();
   double* rho = rho_.data();
   for (const Run& run : runs_) {  // (empty unless vectorized())
@@ -61,20 +58,6 @@ const double* KernelBatch::Evaluate() const {
     }
   }
   return rho;
-}
-
-void KernelDerivatives::Update(const KernelBatch& kernels, int num_robust) {
-  if (arguments_.empty()) {
-    arguments_.assign(num_robust, std::numeric_limits<double>::quiet_NaN());
-    derivatives_.assign(num_robust, 0.0);
-  }
-  const double* arguments = kernels.arguments();
-  if (std::equal(arguments, arguments + num_robust, arguments_.begin())) return;
-  const double* rho = kernels.Evaluate();
-  for (int k = 0; k < num_robust; ++k) {
-    arguments_[k] = arguments[k];
-    derivatives_[k] = rho[3 * k + 1];
-  }
 }
 
 }  // namespace internal

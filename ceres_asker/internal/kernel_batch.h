@@ -9,6 +9,7 @@
 #ifndef CERES_ASKER_INTERNAL_KERNEL_BATCH_H_
 #define CERES_ASKER_INTERNAL_KERNEL_BATCH_H_
 
+#include <limits>
 #include <vector>
 
 #include "ceres/loss_function.h"
@@ -26,13 +27,19 @@ class KernelBatch {
   explicit KernelBatch(const std::vector<const ceres::LossFunction*>& losses);
 
   bool vectorized() const { return vectorized_; }
+  // The number of robust blocks (0 unless vectorized()).
+  int size() const { return static_cast<int>(arguments_.size()); }
 
-  // Only where vectorized(): a pass writes robust block k's argument into
-  // arguments()[k], for every k, and Evaluate() returns ρ, ρ', ρ'' of block
-  // k at [3k, 3k + 3). Both are scratch of the solving thread, valid until
-  // the next pass (a pass that wants the values later copies them).
-  double* arguments() const { return arguments_.data(); }
-  const double* Evaluate() const;
+  // Only where vectorized(): ρ, ρ', ρ'' of robust block k at argument(k),
+  // for every k, at [3k, 3k + 3). Scratch of the solving thread, valid
+  // until the next call (a pass that wants the values later copies them).
+  template <typename Argument>
+  const double* Evaluate(const Argument& argument) const {
+    for (size_t k = 0; k < arguments_.size(); ++k) {
+      arguments_[k] = argument(static_cast<int>(k));
+    }
+    return EvaluateArguments();
+  }
 
  private:
   // Blocks [begin, end) share `vectorized` (null: Evaluate block by block).
@@ -41,6 +48,8 @@ class KernelBatch {
     int end = 0;
     const VectorizedLossFunction* vectorized = nullptr;
   };
+  const double* EvaluateArguments() const;
+
   std::vector<const ceres::LossFunction*> losses_;
   std::vector<Run> runs_;
   bool vectorized_ = false;
@@ -54,10 +63,25 @@ class KernelBatch {
 // in the fused linearisation, evaluates its own).
 class KernelDerivatives {
  public:
-  // The caller has written every robust block's argument into
-  // kernels.arguments() (kernels.vectorized()): evaluates them in one batch,
-  // unless they are the arguments already held.
-  void Update(const KernelBatch& kernels, int num_robust);
+  // ρ' of every robust block k at argument(k) (kernels.vectorized()), in
+  // one batch, unless those are the arguments already held.
+  template <typename Argument>
+  void Update(const KernelBatch& kernels, const Argument& argument) {
+    const int n = kernels.size();
+    if (arguments_.empty()) {
+      arguments_.assign(n, std::numeric_limits<double>::quiet_NaN());
+      derivatives_.assign(n, 0.0);
+    }
+    bool same = true;
+    for (int k = 0; k < n; ++k) {
+      const double a = argument(k);
+      same = same && arguments_[k] == a;
+      arguments_[k] = a;
+    }
+    if (same) return;
+    const double* rho = kernels.Evaluate([this](int k) { return arguments_[k]; });
+    for (int k = 0; k < n; ++k) derivatives_[k] = rho[3 * k + 1];
+  }
   // ρ' of robust block k if `argument` is the one held for it.
   bool Find(int k, double argument, double* derivative) const {
     if (arguments_.empty() || !(arguments_[k] == argument)) return false;

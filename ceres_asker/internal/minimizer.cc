@@ -304,17 +304,8 @@ void Minimizer::Finish() {
     }
     data_.EvaluateTrial(nullptr);
     const std::vector<double>& sq = data_.trial_squared_norms();
-    const double* batch = nullptr;
-    if (kernels.vectorized()) {
-      for (int k = 0; k < data_.num_robust(); ++k) {
-        kernels.arguments()[k] = sq[data_.robust_blocks()[k]];
-      }
-      batch = kernels.Evaluate();
-      for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
-        const int k = data_.residual_blocks()[i].robust_index;
-        cost += 0.5 * (k < 0 ? sq[i] : batch[3 * k]);
-      }
-    }
+    const double* batch = nullptr;  // the weights below come from it too
+    if (kernels.vectorized()) cost = data_.Cost(sq, &batch);
     summary_->final_cost = cost;
     summary_->robust_blocks.resize(data_.num_robust());
     // ProblemData's blocks are the problem's, in GetResidualBlocks' order.

@@ -325,13 +325,12 @@ void ProblemData::AccumulateGradient(const std::vector<double>& block_weights,
   }
 }
 
-double ProblemData::Cost(const std::vector<double>& squared_norms) const {
+double ProblemData::Cost(const std::vector<double>& squared_norms,
+                         const double** kernels) const {
   if (kernels_.vectorized()) {
-    double* arguments = kernels_.arguments();
-    for (size_t k = 0; k < robust_blocks_.size(); ++k) {
-      arguments[k] = squared_norms[robust_blocks_[k]];
-    }
-    const double* rho = kernels_.Evaluate();
+    const double* rho = kernels_.Evaluate(
+        [&](int k) { return squared_norms[robust_blocks_[k]]; });
+    if (kernels != nullptr) *kernels = rho;
     double cost = 0.0;
     for (size_t i = 0; i < blocks_.size(); ++i) {
       const int k = blocks_[i].robust_index;

@@ -147,7 +147,10 @@ class ProblemData {
                     const double* delta) const;
 
   // The problem's own cost ½ Σ ρ_i(‖r_i‖²) for the given residual norms.
-  double Cost(const std::vector<double>& squared_norms) const;
+  // With a vectorized loss (kernels().vectorized()) the kernels are one
+  // batch, and *kernels, if given, receives it (KernelBatch::Evaluate's).
+  double Cost(const std::vector<double>& squared_norms,
+              const double** kernels = nullptr) const;
 
   // The robust blocks' kernels, batched where some loss is a
   // VectorizedLossFunction (kernel_batch.h).

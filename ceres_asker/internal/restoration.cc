@@ -21,13 +21,11 @@ void Kernel(const ceres::LossFunction* loss, double t2, double* rho0,
 // (input.kernels is vectorized): ρ, ρ', ρ'' of block i at [3i, 3i + 3).
 const double* BatchedKernels(const RestorationInput& input,
                              const std::vector<double>& scales, double factor) {
-  double* arguments = input.kernels->arguments();
-  for (size_t i = 0; i < scales.size(); ++i) {
+  return input.kernels->Evaluate([&](int i) {
     const double si = factor * scales[i];
     const double sigma = 1.0 + si * si;
-    arguments[i] = input.squared_norms[i] / (sigma * sigma);
-  }
-  return input.kernels->Evaluate();
+    return input.squared_norms[i] / (sigma * sigma);
+  });
 }
 
 bool Batched(const RestorationInput& input) {

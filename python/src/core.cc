@@ -152,8 +152,9 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
 /// batch: ceres_asker evaluates every component's kernel in one call
 /// wherever it evaluates them all (k = m), with the GIL taken; a single
 /// block's kernel (k = 1) only where the solver needs one alone, and
-/// method='ceres' (Ceres calls a loss per block) always so, which is much
-/// slower (docs/PYTHON.md). What the callable raises, or a wrong shape, is
+/// always so with method='ceres' (Ceres calls a loss per block) and 'mhq'
+/// (its lifting is solved per block), which is much slower
+/// (docs/PYTHON.md). What the callable raises, or a wrong shape, is
 /// kept by the shared evaluation (the solve stops, least_squares re-raises
 /// it) and ρ is NaN, which the minimiser refuses.
 class PythonLoss final : public ceres_asker::VectorizedLossFunction {
