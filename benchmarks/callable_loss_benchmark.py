@@ -2,8 +2,9 @@
 """What a callable loss costs in ceres_asker.least_squares (docs/PYTHON.md,
 "A callable loss"): the line fit with 45 % outliers at 100 and 2000
 residuals, each kernel by name and as a SciPy-style callable, side by side
-(ASKER and IRLS batch the callable's calls; method='ceres' calls it per
-residual), and SciPy's trf with the callable; median of --repeats runs.
+(every method batches the callable's calls: one call per pass over the
+residuals, M-HQ one per round of its liftings' searches), and SciPy's trf
+with the callable; median of --repeats runs.
 
 Usage: python benchmarks/callable_loss_benchmark.py [--repeats 5]
 """
@@ -19,7 +20,7 @@ import ceres_asker
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "python", "tests"))
 from robust_problems import line_problem  # noqa: E402
-from test_callable_loss import smooth_truncated, soft_l1  # noqa: E402
+from test_callable_loss import cauchy, smooth_truncated, soft_l1  # noqa: E402
 
 
 def main():
@@ -41,6 +42,10 @@ def main():
                 fun, start, jac=jac, loss="soft_l1", method="ceres")),
             ("callable soft_l1 (ceres)", lambda: ceres_asker.least_squares(
                 fun, start, jac=jac, loss=soft_l1, method="ceres")),
+            ("named 'cauchy' (mhq)", lambda: ceres_asker.least_squares(
+                fun, start, jac=jac, loss="cauchy", method="mhq")),
+            ("callable cauchy (mhq)", lambda: ceres_asker.least_squares(
+                fun, start, jac=jac, loss=cauchy, method="mhq")),
             ("scipy trf, callable soft_l1", lambda: scipy.optimize.least_squares(
                 fun, start, jac=jac, loss=soft_l1)),
         ]

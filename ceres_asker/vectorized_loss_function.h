@@ -15,8 +15,9 @@ namespace ceres_asker {
 /// evaluates the kernels of every block at once (the objective, the step's
 /// weights, the restoration's grid, the initial weight floor's check, the
 /// final cost and weights), and still calls Evaluate for a single block.
-/// Every method but Method::kMhq (its half-quadratic lifting is solved
-/// block by block) and Method::kCeres batches. Add the residual blocks that
+/// Every method but Method::kCeres batches; Method::kMhq's lifting, a
+/// search per block, advances the searches of a run together with one
+/// EvaluateMany per round. Add the residual blocks that
 /// share the loss one after another: a batch is a run of blocks in the
 /// problem's order.
 ///

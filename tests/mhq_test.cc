@@ -1,7 +1,9 @@
 // M-HQ: the half-quadratic lifting of each loss, and the method's step
 // against the joint damped Gauss–Newton step computed densely by hand.
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -56,6 +58,79 @@ TEST(HalfQuadratic, LiftingReproducesEachLoss) {
       EXPECT_NEAR(lifted, 0.5 * rho[0], 1e-7 * std::max(1.0, rho[0]));
       EXPECT_NEAR(w * w, std::max(0.0, rho[1]), 2e-3);
     }
+  }
+}
+
+// A vectorized loss that evaluates an ordinary one argument by argument.
+class Vectorized final : public VectorizedLossFunction {
+ public:
+  explicit Vectorized(const ceres::LossFunction* inner) : inner_(inner) {}
+  void EvaluateMany(int count, const double* s, double* rho) const override {
+    ++calls;
+    for (int k = 0; k < count; ++k) inner_->Evaluate(s[k], rho + 3 * k);
+  }
+  mutable int calls = 0;
+
+ private:
+  const ceres::LossFunction* inner_;
+};
+
+// An ordinary loss that counts its calls.
+class Counting final : public ceres::LossFunction {
+ public:
+  explicit Counting(const ceres::LossFunction* inner) : inner_(inner) {}
+  void Evaluate(double s, double rho[3]) const override {
+    ++calls;
+    inner_->Evaluate(s, rho);
+  }
+  mutable int calls = 0;
+
+ private:
+  const ceres::LossFunction* inner_;
+};
+
+// The searches advanced together give each block LiftLoss's lifting to the
+// bit, in every branch: w² ≥ ρ′(0) (with ρ″(0) < 0 and = 0), short and long
+// brackets, w = 0; and the loss is called once per round, not per block.
+TEST(HalfQuadratic, LiftingsTogetherAreEachBlocksOwn) {
+  const ceres::CauchyLoss cauchy(0.7);
+  const ceres::SoftLOneLoss soft_l1(1.3);
+  const ceres::HuberLoss huber(0.5);
+  const ceres::ArctanLoss arctan(2.0);
+  const ceres::TukeyLoss tukey(1.5);
+  std::vector<double> w = {0.0, 1e-9, 1e-4, 0.01, 0.2, 0.5, 0.77, 0.999999, 1.0, 1.2, 3.0};
+  for (int k = 0; k < 200; ++k) w.push_back(0.005 * k);
+  for (const ceres::LossFunction* inner :
+       std::vector<const ceres::LossFunction*>{&cauchy, &soft_l1, &huber, &arctan, &tukey}) {
+    Vectorized loss(inner);
+    std::vector<Lifting> together(w.size());
+    LiftingScratch scratch;
+    LiftLosses(loss, static_cast<int>(w.size()), w.data(), together.data(), &scratch);
+    for (size_t k = 0; k < w.size(); ++k) {
+      const Lifting own = LiftLoss(*inner, w[k]);
+      EXPECT_EQ(std::memcmp(&own.kappa, &together[k].kappa, sizeof(double)), 0)
+          << w[k] << ": " << own.kappa << " vs " << together[k].kappa;
+      EXPECT_EQ(std::memcmp(&own.dkappa_dw, &together[k].dkappa_dw, sizeof(double)), 0)
+          << w[k] << ": " << own.dkappa_dw << " vs " << together[k].dkappa_dw;
+    }
+    // One call per round: as many as the longest of the blocks' own
+    // searches evaluates (its ρ(0) included), not their sum.
+    Counting counting(inner);
+    int longest = 0, sum = 0;
+    for (double wk : w) {
+      counting.calls = 0;
+      LiftLoss(counting, wk);
+      longest = std::max(longest, counting.calls);
+      sum += counting.calls;
+    }
+    EXPECT_EQ(loss.calls, longest);
+    EXPECT_GT(sum, 20 * longest);
+    // Reused scratch: the same again.
+    loss.calls = 0;
+    std::vector<Lifting> again(w.size());
+    LiftLosses(loss, static_cast<int>(w.size()), w.data(), again.data(), &scratch);
+    for (size_t k = 0; k < w.size(); ++k) EXPECT_EQ(again[k].kappa, together[k].kappa);
+    EXPECT_EQ(loss.calls, longest);
   }
 }
 

@@ -265,6 +265,40 @@ TEST(VectorizedLossFunction, MixedLossesRunAsWithTheLossesThemselves) {
   for (int size : other.batch_sizes) EXPECT_EQ(size, 1);
 }
 
+// M-HQ lifts every block's loss by a search of ~60 evaluations: a vectorized
+// loss's searches advance together, one call per round, with the same
+// iterates; mixed with plain blocks and other losses too.
+TEST(VectorizedLossFunction, MhqRunsAsWithTheLossItself) {
+  ceres::CauchyLoss cauchy(0.5);
+  ceres::SoftLOneLoss soft_l1(0.8);
+  int calls[2];
+  const int sizes[2] = {100, 1000};
+  for (int k = 0; k < 2; ++k) {
+    CountingVectorizedLoss vectorized(&cauchy);
+    Line plain(sizes[k], {&cauchy}), batched(sizes[k], {&vectorized});
+    const Summary a = SolveLine(Method::kMhq, ceres::DENSE_NORMAL_CHOLESKY, &plain);
+    const Summary b = SolveLine(Method::kMhq, ceres::DENSE_NORMAL_CHOLESKY, &batched);
+    ExpectSameRun(a, b, plain, batched, "mhq " + std::to_string(sizes[k]));
+    EXPECT_GT(b.iterations.size(), 3u);
+    EXPECT_LT(b.final_cost, b.initial_cost);
+    calls[k] = vectorized.batches + vectorized.singles;
+    // Per iteration one lifting of the trial weights (plus the first), each
+    // about 60-150 rounds: far fewer calls than blocks times iterations.
+    EXPECT_LT(calls[k], 200 * static_cast<int>(b.iterations.size())) << sizes[k];
+  }
+  // Ten times the blocks: not ten times the calls.
+  EXPECT_LT(calls[1], 2 * calls[0]) << calls[0] << " " << calls[1];
+
+  CountingVectorizedLoss vectorized(&cauchy), other(&soft_l1);
+  Line plain(150, {&cauchy, &cauchy, nullptr, &soft_l1, &soft_l1});
+  Line batched(150, {&vectorized, &vectorized, nullptr, &soft_l1, &other});
+  const Summary a = SolveLine(Method::kMhq, ceres::DENSE_NORMAL_CHOLESKY, &plain);
+  const Summary b = SolveLine(Method::kMhq, ceres::DENSE_NORMAL_CHOLESKY, &batched);
+  ExpectSameRun(a, b, plain, batched, "mhq mixed");
+  EXPECT_GT(vectorized.batches, 0);
+  EXPECT_GT(other.batches, 0);
+}
+
 TEST(KernelBatch, EvaluatesEveryBlockAsItsLossDoes) {
   SmoothTruncatedLoss kernel(1.0);
   ceres::HuberLoss huber(0.3);

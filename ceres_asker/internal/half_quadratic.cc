@@ -50,5 +50,72 @@ Lifting LiftLoss(const ceres::LossFunction& loss, double w) {
   return out;
 }
 
+void LiftLosses(const VectorizedLossFunction& loss, int count, const double* w,
+                Lifting* out, LiftingScratch* scratch) {
+  // LiftLoss, step by step: its ρ(0), its closed form where u ≥ ρ′(0), its
+  // bracketing (lo, hi) = (hi, 4 hi) while ρ′(hi) > u and hi < 1e300, its
+  // bisection of up to 200 steps while hi − lo > 1e-15 hi, its final ρ at
+  // s = (lo + hi) / 2.
+  enum Phase { kBracket, kBisect, kFinal };
+  double rho0[3];
+  const double zero = 0.0;
+  loss.EvaluateMany(1, &zero, rho0);
+  std::vector<LiftingScratch::Search>& searches = scratch->searches;
+  searches.clear();
+  for (int k = 0; k < count; ++k) {
+    const double u = w[k] * w[k];
+    out[k] = Lifting();
+    if (u >= rho0[1]) {
+      if (rho0[2] < 0.0) {
+        const double root = std::sqrt(-2.0 * rho0[2]);
+        out[k].kappa = (rho0[1] - u) / root;
+        out[k].dkappa_dw = -2.0 * w[k] / root;
+      }
+      continue;
+    }
+    searches.push_back({k, kBracket, 0, u, 0.0, 1.0, 0.0});
+  }
+  std::vector<double>& arguments = scratch->arguments;
+  std::vector<double>& rho = scratch->rho;
+  while (!searches.empty()) {
+    const size_t n = searches.size();
+    arguments.resize(n);
+    rho.resize(3 * n);
+    for (size_t j = 0; j < n; ++j) {
+      LiftingScratch::Search& q = searches[j];
+      if (q.phase == kBisect && !(q.iterations < 200 && q.hi - q.lo > 1e-15 * q.hi)) {
+        q.phase = kFinal;
+      }
+      q.argument = q.phase == kBracket ? q.hi : 0.5 * (q.lo + q.hi);
+      arguments[j] = q.argument;
+    }
+    loss.EvaluateMany(static_cast<int>(n), arguments.data(), rho.data());
+    size_t kept = 0;
+    for (size_t j = 0; j < n; ++j) {
+      LiftingScratch::Search q = searches[j];
+      const double weight = rho[3 * j + 1];
+      if (q.phase == kBracket) {
+        if (weight > q.u && q.hi < 1e300) {
+          q.lo = q.hi;
+          q.hi *= 4.0;
+        } else {
+          q.phase = kBisect;
+        }
+      } else if (q.phase == kBisect) {
+        (weight > q.u ? q.lo : q.hi) = q.argument;
+        ++q.iterations;
+      } else {
+        const double s = q.argument;
+        Lifting& l = out[q.k];
+        l.kappa = std::sqrt(std::max(0.0, rho[3 * j] - q.u * s));
+        l.dkappa_dw = l.kappa > 0.0 ? -w[q.k] * s / l.kappa : 0.0;
+        continue;  // done
+      }
+      searches[kept++] = q;
+    }
+    searches.resize(kept);
+  }
+}
+
 }  // namespace internal
 }  // namespace ceres_asker

@@ -18,6 +18,8 @@
 #include "ceres/loss_function.h"
 #include "ceres_asker/internal/half_quadratic.h"
 #include "ceres_asker/internal/minimizer.h"
+#include "ceres_asker/smooth_truncated_loss.h"
+#include "ceres_asker/vectorized_loss_function.h"
 
 namespace ceres_asker {
 namespace internal {
@@ -30,8 +32,23 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
       : Minimizer(options, problem, summary),
         weights_(data_.num_robust(), 0.0),
         trial_weights_(data_.num_robust(), 0.0),
-        liftings_(data_.num_robust()) {
+        liftings_(data_.num_robust()),
+        trial_liftings_(data_.num_robust()) {
     step_solver_.SetModeler(this);
+    // Runs of consecutive robust blocks sharing a vectorized loss (not the
+    // closed-form truncated kernel): their liftings are searched together.
+    for (int k = 0; k < data_.num_robust(); ++k) {
+      const ceres::LossFunction* loss = &Loss(k);
+      const auto* vectorized = dynamic_cast<const VectorizedLossFunction*>(loss);
+      if (vectorized == nullptr || dynamic_cast<const SmoothTruncatedLoss*>(loss) != nullptr) {
+        continue;
+      }
+      if (!runs_.empty() && runs_.back().end == k && runs_.back().loss == vectorized) {
+        ++runs_.back().end;
+      } else {
+        runs_.push_back({k, k + 1, vectorized});
+      }
+    }
   }
 
   BlockModel Model(int i, double r2) const override {
@@ -54,7 +71,8 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
 
   // The lifted cost F for the given residual norms and weights.
   double LiftedCost(const std::vector<double>& squared_norms,
-                    const std::vector<double>& weights) const {
+                    const std::vector<double>& weights) {
+    Lift(weights, &trial_liftings_);
     double cost = 0.0;
     for (size_t i = 0; i < data_.residual_blocks().size(); ++i) {
       const int k = data_.residual_blocks()[i].robust_index;
@@ -62,17 +80,29 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
         cost += 0.5 * squared_norms[i];
         continue;
       }
-      const double kappa = LiftLoss(Loss(k), weights[k]).kappa;
+      const double kappa = trial_liftings_[k].kappa;
       cost += 0.5 * (weights[k] * weights[k] * squared_norms[i] + kappa * kappa);
     }
     return cost;
   }
 
-  void UpdateLiftings() {
+  // LiftLoss of every robust block at the weights: block by block, and the
+  // runs of a vectorized loss together (LiftLosses, the same values).
+  void Lift(const std::vector<double>& weights, std::vector<Lifting>* out) {
+    size_t run = 0;
     for (int k = 0; k < data_.num_robust(); ++k) {
-      liftings_[k] = LiftLoss(Loss(k), weights_[k]);
+      if (run < runs_.size() && runs_[run].begin == k) {
+        const LossRun& r = runs_[run++];
+        LiftLosses(*r.loss, r.end - r.begin, &weights[r.begin], &(*out)[r.begin],
+                   &lifting_scratch_);
+        k = r.end - 1;
+        continue;
+      }
+      (*out)[k] = LiftLoss(Loss(k), weights[k]);
     }
   }
+
+  void UpdateLiftings() { Lift(weights_, &liftings_); }
 
   void SetModel(double lambda) {
     lambda_ = lambda;
@@ -139,7 +169,8 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
       FinishLmStep(accepted, &lambda, &record);
       if (accepted) {
         weights_.swap(trial_weights_);
-        UpdateLiftings();
+        // LiftedCost lifted the trial weights: those are the new liftings.
+        liftings_.swap(trial_liftings_);
         lifted = trial;
       }
       record.cost = current_cost_;
@@ -170,6 +201,15 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
   std::vector<double> weights_;
   std::vector<double> trial_weights_;
   std::vector<Lifting> liftings_;  // κ and κ′ at weights_
+  std::vector<Lifting> trial_liftings_;  // LiftedCost's
+  // Robust blocks [begin, end) share the vectorized `loss`.
+  struct LossRun {
+    int begin;
+    int end;
+    const VectorizedLossFunction* loss;
+  };
+  std::vector<LossRun> runs_;
+  LiftingScratch lifting_scratch_;
 };
 
 }  // namespace

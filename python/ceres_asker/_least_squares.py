@@ -403,12 +403,11 @@ def least_squares(
         ρ(z) = z − z²/2 for z ≤ 1, ½ beyond (a residual beyond f_scale carries
         no weight). A callable is SciPy's: loss(z) returns the (3, m) array
         ρ(z), ρ'(z), ρ''(z) at z = (f / f_scale)². It is checked once on the
-        whole vector at x0, as SciPy does. During the solve 'asker', 'irls',
-        'gnc' and 'moo' call it with the whole z, a few times per iteration
-        (about 1.3-2.3x a named loss's time); 'mhq' (its lifting is solved
-        per residual) and 'ceres' (Ceres evaluates a loss per residual
-        block) call it with one z at a time, a Python call per residual and
-        kernel evaluation: much slower than a named loss.
+        whole vector at x0, as SciPy does. During the solve every method
+        calls it with the whole z, a few times per iteration (about 1.3-2.3x
+        a named loss's time); 'mhq' also with the z of the residuals whose
+        lifting is still being searched, one call per round of its search
+        (about 2x a named loss's time).
     f_scale : float > 0
         The soft inlier/outlier margin, as in SciPy.
     method : {'asker', 'irls', 'gnc', 'moo', 'mhq', 'ceres'}

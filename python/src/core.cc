@@ -108,12 +108,6 @@ class SparseComponentCost final : public ceres::CostFunction {
   std::vector<std::vector<int>> slots_;
 };
 
-// Nothing to prepare; its presence makes ceres::Solve copy every point it
-// evaluates into the problem's parameter arrays (SparseComponentCost).
-class CopyToParameterArrays final : public ceres::EvaluationCallback {
- public:
-  void PrepareForEvaluation(bool, bool) override {}
-};
 
 /// After every iteration: stop on a pending error, on Ctrl-C (the signal
 /// handler only sets a flag; PyErr_CheckSignals runs it and raises
@@ -151,10 +145,11 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
 /// cost is ½ Σ c² ρ(z_i). As a VectorizedLossFunction it is called once per
 /// batch: ceres_asker evaluates every component's kernel in one call
 /// wherever it evaluates them all (k = m), with the GIL taken; a single
-/// block's kernel (k = 1) only where the solver needs one alone, and
-/// always so with method='ceres' (Ceres calls a loss per block) and 'mhq'
-/// (its lifting is solved per block), which is much slower
-/// (docs/PYTHON.md). What the callable raises, or a wrong shape, is
+/// block's kernel (k = 1) only where the solver needs one alone. With
+/// method='ceres' (Ceres calls a loss per block) BatchedBlockLosses below
+/// batches it, and 'mhq' solves the liftings of all blocks in rounds of
+/// one call each (half_quadratic.h). What the callable raises, or a wrong
+/// shape, is
 /// kept by the shared evaluation (the solve stops, least_squares re-raises
 /// it) and ρ is NaN, which the minimiser refuses.
 class PythonLoss final : public ceres_asker::VectorizedLossFunction {
@@ -205,6 +200,85 @@ class PythonLoss final : public ceres_asker::VectorizedLossFunction {
   py::object loss_;
   const double c2_;
   SharedEvaluation* evaluation_ = nullptr;
+};
+
+/// method='ceres' with a callable loss. Ceres evaluates a block's loss
+/// inside that block's evaluation, one argument per call: a callable so
+/// called costs a Python call per residual and evaluation (about 100x the
+/// named kernel, docs/PYTHON.md). Instead each block gets a BlockLoss of
+/// its own, and before every evaluation (PrepareForEvaluation) the
+/// arguments Ceres is about to pass, the squared components at the point
+/// (the shared evaluation's: fun is called once), are evaluated in one
+/// call. A block's loss hands back its value when its argument is that
+/// one, bit for bit, and calls the callable for its own otherwise.
+class BatchedBlockLosses {
+ public:
+  class BlockLoss final : public ceres::LossFunction {
+   public:
+    void Evaluate(double s, double rho[3]) const override {
+      const BatchedBlockLosses& b = *owner_;
+      if (b.valid_ && std::memcmp(&s, &b.arguments_[i_], sizeof(double)) == 0) {
+        std::copy(&b.rho_[3 * i_], &b.rho_[3 * i_] + 3, rho);
+        return;
+      }
+      b.loss_->Evaluate(s, rho);
+    }
+
+   private:
+    friend class BatchedBlockLosses;
+    const BatchedBlockLosses* owner_ = nullptr;
+    size_t i_ = 0;
+  };
+
+  BatchedBlockLosses(const PythonLoss* loss, int m)
+      : loss_(loss), arguments_(m), rho_(3 * static_cast<size_t>(m)), blocks_(new BlockLoss[m]) {
+    for (int i = 0; i < m; ++i) {
+      blocks_[i].owner_ = this;
+      blocks_[i].i_ = static_cast<size_t>(i);
+    }
+  }
+  ceres::LossFunction* block_loss(int i) { return &blocks_[i]; }
+
+  // The point Ceres evaluates next is `point` (the problem's parameter
+  // arrays hold it): the components there, squared, and the loss at them.
+  void Prepare(const double* point, SharedEvaluation* evaluation, bool new_point) {
+    if (valid_ && !new_point) return;
+    valid_ = false;
+    if (!evaluation->Residuals(point, arguments_.data())) return;  // raised
+    for (double& a : arguments_) a = a * a;  // as Ceres squares a 1-vector
+    loss_->EvaluateMany(static_cast<int>(arguments_.size()), arguments_.data(),
+                        rho_.data());
+    valid_ = !evaluation->failed();
+  }
+
+ private:
+  const PythonLoss* loss_;
+  bool valid_ = false;
+  std::vector<double> arguments_;
+  std::vector<double> rho_;
+  std::unique_ptr<BlockLoss[]> blocks_;
+};
+
+/// The problem's EvaluationCallback where it needs one. Its presence makes
+/// ceres::Solve copy every point it evaluates into the problem's parameter
+/// arrays first (SparseComponentCost reads the point from them); with
+/// batched block losses it hands them the point.
+class PointCallback final : public ceres::EvaluationCallback {
+ public:
+  void Set(const double* point, SharedEvaluation* evaluation,
+           BatchedBlockLosses* batched) {
+    point_ = point;
+    evaluation_ = evaluation;
+    batched_ = batched;
+  }
+  void PrepareForEvaluation(bool, bool new_point) override {
+    if (batched_ != nullptr) batched_->Prepare(point_, evaluation_, new_point);
+  }
+
+ private:
+  const double* point_ = nullptr;
+  SharedEvaluation* evaluation_ = nullptr;
+  BatchedBlockLosses* batched_ = nullptr;
 };
 
 std::unique_ptr<ceres::LossFunction> MakeLoss(const std::string& loss,
@@ -358,7 +432,15 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
     python_loss = owned.get();
     loss_function = std::move(owned);
   }
-  CopyToParameterArrays copy_to_parameter_arrays;
+  PointCallback point_callback;
+  std::unique_ptr<BatchedBlockLosses> batched_losses;
+  if (python_loss != nullptr && o.method == ceres_asker::Method::kCeres) {
+    batched_losses = std::make_unique<BatchedBlockLosses>(python_loss, m);
+  }
+  // Block i's loss.
+  auto block_loss = [&](int i) {
+    return batched_losses != nullptr ? batched_losses->block_loss(i) : loss_function.get();
+  };
   // The dense form's m cost functions in one array, declared before the
   // problem so that they outlive it: one allocation instead of m (a
   // 2000-residual call spent a fifth of its fixed cost building and
@@ -367,9 +449,10 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   std::unique_ptr<ComponentCost[]> component_costs;
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  if (sparse) {
-    problem_options.evaluation_callback = &copy_to_parameter_arrays;
-  } else {
+  if (sparse || batched_losses != nullptr) {
+    problem_options.evaluation_callback = &point_callback;
+  }
+  if (!sparse) {
     problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     problem_options.disable_all_safety_checks = true;
   }
@@ -401,7 +484,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
     component_costs.reset(new ComponentCost[m]);
     for (int i = 0; i < m; ++i) {
       component_costs[i].Bind(evaluation_holder.get(), i, n);
-      ids[i] = problem.AddResidualBlock(&component_costs[i], loss_function.get(), xp);
+      ids[i] = problem.AddResidualBlock(&component_costs[i], block_loss(i), xp);
     }
     for (int j = 0; j < n; ++j) {
       if (std::isfinite(lo[j])) problem.SetParameterLowerBound(xp, j, lo[j]);
@@ -477,7 +560,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
       ids[i] = problem.AddResidualBlock(
           new SparseComponentCost(evaluation_holder.get(), i, zp, offsets, sizes,
                                   std::move(slots)),
-          loss_function.get(), pointers);
+          block_loss(i), pointers);
     }
     for (int k = 0; k < n; ++k) {
       const int j = permutation[k];
@@ -489,6 +572,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   }
   SharedEvaluation& evaluation = *evaluation_holder;
   if (python_loss != nullptr) python_loss->set_evaluation(&evaluation);
+  point_callback.Set(zp, &evaluation, batched_losses.get());
 
   PythonIterationCallback iteration_callback(&evaluation, callback);
   o.callbacks.push_back(&iteration_callback);

@@ -81,6 +81,19 @@ bool SharedEvaluation::Lookup(const double* x, double* f) {
   return true;
 }
 
+bool SharedEvaluation::Residuals(const double* x, double* f) {
+  if (failed_.load()) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  Entry* e = Find(x);
+  if (e == nullptr) {
+    e = NewEntry(x);
+    if (!CallFunction(e)) return false;
+    e->valid = true;
+  }
+  std::copy(e->f.begin(), e->f.end(), f);
+  return true;
+}
+
 void SharedEvaluation::SetError(py::error_already_set&& error) {
   if (error_ == nullptr) {
     error_ = std::make_unique<py::error_already_set>(std::move(error));

@@ -82,6 +82,9 @@ class SharedEvaluation {
 
   /// Copies the cached residuals at x into f and returns true, if cached.
   bool Lookup(const double* x, double* f);
+  /// All m residuals at x into f: from the cache, else by calling fun once.
+  /// False if a call into Python raised (or had already raised).
+  bool Residuals(const double* x, double* f);
 
  private:
   struct Entry {

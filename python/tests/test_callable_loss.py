@@ -49,21 +49,32 @@ def test_asker_with_a_callable_kernel_finds_the_global_minimum():
     assert r.cost == pytest.approx(star, rel=1e-4)
 
 
-def test_a_callable_loss_with_jac_sparsity():
+@pytest.mark.parametrize("method", ["asker", "ceres"])
+def test_a_callable_loss_with_jac_sparsity(method):
     fun, jac, start, _ = line_problem(3, 0.3, n=150)
     pattern = np.ones((150, 2))
+    sizes = []
+
+    def recording(z):
+        sizes.append(len(z))
+        return cauchy(z)
+
     named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy",
-                                      jac_sparsity=pattern)
-    mine = ceres_asker.least_squares(fun, start, jac=jac, loss=cauchy,
-                                     jac_sparsity=pattern)
+                                      jac_sparsity=pattern, method=method)
+    mine = ceres_asker.least_squares(fun, start, jac=jac, loss=recording,
+                                     jac_sparsity=pattern, method=method)
     np.testing.assert_allclose(mine.x, named.x, rtol=1e-9)
+    assert mine.nit == named.nit
+    # Batched in the sparse form too (its points are the problem's own z).
+    assert len(sizes) - sum(size == 150 for size in sizes) < 50, sizes
 
 
-@pytest.mark.parametrize("method", ["asker", "irls", "gnc", "moo"])
+@pytest.mark.parametrize("method", ["asker", "irls", "gnc", "moo", "ceres"])
 def test_a_callable_loss_is_called_with_every_residual_at_once(method):
     # As SciPy calls it: once per pass over the residuals with the whole
-    # array, not once per residual (method='ceres' is the exception: Ceres
-    # evaluates a loss per residual block).
+    # array, not once per residual (with method='ceres' too, although Ceres
+    # evaluates a loss per residual block: the batch is evaluated before
+    # each of its evaluations).
     m = 300
     fun, jac, start, _ = line_problem(2, 0.4, n=m)
     sizes = []
@@ -126,3 +137,28 @@ def test_a_callable_loss_with_two_threads():
     named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", num_threads=2)
     mine = ceres_asker.least_squares(fun, start, jac=jac, loss=cauchy, num_threads=2)
     np.testing.assert_allclose(mine.x, named.x, rtol=1e-9)
+
+
+def test_mhq_lifts_a_callable_loss_in_rounds_not_per_residual():
+    # M-HQ's lifting searches each residual's weight by ~60 evaluations of
+    # the loss; the searches advance together, one call per round, so the
+    # calls do not grow with m (they did: 3.4 million calls, 47 s, for
+    # 2000 residuals).
+    calls = {}
+    for m in (100, 1000):
+        fun, jac, start, _ = line_problem(2, 0.4, n=m)
+        sizes = []
+
+        def recording(z):
+            sizes.append(len(z))
+            return cauchy(z)
+
+        r = ceres_asker.least_squares(fun, start, jac=jac, loss=recording, method="mhq")
+        named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", method="mhq")
+        np.testing.assert_allclose(r.x, named.x, rtol=1e-7)
+        assert r.cost == pytest.approx(named.cost, rel=1e-9)
+        assert r.nit > 2
+        assert max(sizes) == m
+        calls[m] = len(sizes)
+        assert calls[m] < 1000 * (r.nit + 1), (calls[m], r.nit)
+    assert calls[1000] < 2 * calls[100], calls
