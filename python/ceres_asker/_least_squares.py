@@ -197,6 +197,36 @@ class _Workers:
             self._pool = None
 
 
+# lsmr's keywords that decide only how inexactly SciPy solves each step,
+# from where, or what it prints: ceres_asker solves its step exactly.
+_LSMR_SOLVE_OPTIONS = ("atol", "btol", "conlim", "maxiter", "show", "x0")
+
+
+def _check_tr_options(tr_solver: str, tr_options: Optional[Mapping[str, Any]]) -> None:
+    """SciPy's tr_options: ignored with tr_solver='exact', as SciPy ignores
+    them; with 'lsmr' the options of scipy.sparse.linalg.lsmr and 'regularize'.
+    Those that only change how exactly the step is solved are accepted with
+    no effect; those that change the step itself are refused, and a name
+    lsmr does not take is a TypeError, as it is in SciPy."""
+    if not tr_options or tr_solver == "exact":
+        return
+    for key, value in dict(tr_options).items():
+        if key in _LSMR_SOLVE_OPTIONS:
+            continue
+        if key == "regularize" and value is True:
+            continue  # SciPy's default: its lsmr step is damped; ours always is
+        if key in ("regularize", "damp"):
+            if key == "damp" and value == 0:
+                continue
+            raise ValueError(f"`tr_options['{key}'] = {value!r}` changes SciPy's lsmr "
+                             "step; ceres_asker's damped step has no equivalent of it "
+                             "(accepted: regularize=True, damp=0, and lsmr's "
+                             + ", ".join(_LSMR_SOLVE_OPTIONS) + ", which only decide "
+                             "how exactly the step is solved; ceres_asker solves it "
+                             "exactly).")
+        raise TypeError(f"lsmr() got an unexpected keyword argument '{key}'")
+
+
 def _is_sparse(J: Any) -> bool:
     return hasattr(J, "tocsr") and not isinstance(J, np.ndarray)
 
@@ -477,10 +507,16 @@ def least_squares(
         not depend on the units of x. method='ceres' ignores it: Ceres'
         Levenberg–Marquardt scales its damping by diag(JᵀJ) anyway.
     tr_solver, tr_options
-        SciPy's choice of trust-region subproblem solver: accepted for
-        compatibility (None, 'exact', 'lsmr'; tr_options empty), with no
-        effect: ceres_asker solves its damped normal equations itself
-        (dense, or CHOLMOD with jac_sparsity).
+        SciPy's choice of trust-region subproblem solver and its options:
+        accepted for compatibility, with no effect: ceres_asker solves its
+        damped normal equations exactly itself (dense, or CHOLMOD with
+        jac_sparsity). tr_solver is None, 'exact' or 'lsmr'. tr_options are
+        ignored with 'exact' (None with a dense Jacobian), as SciPy ignores
+        them; with 'lsmr' lsmr's atol, btol, conlim, maxiter, show and x0
+        (how exactly and from where SciPy solves each step) and
+        regularize=True, damp=0 (its defaults) are accepted, a regularize
+        or damp that changes the step is a ValueError, and any other name a
+        TypeError, as in SciPy.
     workers : None, map-like callable or int
         SciPy's: how the finite differences' points are evaluated, as
         ``workers(fun, points)`` once per Jacobian (e.g.
@@ -552,9 +588,6 @@ def least_squares(
         max_nfev = check_positive_int("max_nfev", max_nfev)
     if tr_solver not in (None, "exact", "lsmr"):
         raise ValueError(f"`tr_solver` must be None, 'exact' or 'lsmr'; got {tr_solver!r}.")
-    if tr_options:
-        raise ValueError("`tr_options` (SciPy's lsmr settings) must be empty: "
-                         "ceres_asker solves its steps without lsmr.")
     if not (workers is None or callable(workers) or
             (isinstance(workers, (int, np.integer)) and not isinstance(workers, bool) and
              (workers == -1 or workers >= 1))):
@@ -628,6 +661,9 @@ def least_squares(
             jac_sparsity = J0
     if jac_sparsity is not None:
         sparsity = _Sparsity(jac_sparsity, m, n)
+    # (SciPy's default: 'exact' for a dense Jacobian at x0, else 'lsmr'.)
+    _check_tr_options(tr_solver or ("lsmr" if sparsity is not None else "exact"),
+                      tr_options)
     if callable(jac) and sparsity is not None:
         def jac_wrapped(x: np.ndarray, f: np.ndarray) -> np.ndarray:
             return sparsity.values(jac(x, *args, **kwargs))

@@ -192,7 +192,8 @@ def test_x_scale_one_is_no_scaling():
     (dict(max_nfev=0), "max_nfev.*positive integer"),
     (dict(max_nfev=2.5), "max_nfev.*positive integer"),
     (dict(tr_solver="cg"), "tr_solver"),
-    (dict(tr_options={"damp": 1.0}), "tr_options"),
+    (dict(tr_solver="lsmr", tr_options={"damp": 1.0}), r"tr_options\['damp'\] = 1.0"),
+    (dict(tr_solver="lsmr", tr_options={"regularize": False}), "regularize.*changes"),
     (dict(workers=0), "workers.*-1 or >= 1"),
     (dict(workers=-2), "workers.*-1 or >= 1"),
     (dict(workers="all"), "workers.*map-like callable"),
@@ -208,6 +209,34 @@ def test_tr_solver_and_empty_tr_options_are_accepted_and_change_nothing():
     fun, jac, start, _ = line_problem(0, 0.3, n=50)
     ref = ceres_asker.least_squares(fun, start, jac=jac, loss="soft_l1")
     for kw in (dict(tr_solver="exact"), dict(tr_solver="lsmr", tr_options={}),
-               dict(workers=None)):
+               dict(workers=None),
+               # SciPy ignores tr_options with 'exact' (the default with a
+               # dense Jacobian), whatever they are.
+               dict(tr_options={"damp": 1.0, "anything": 3}),
+               dict(tr_solver="exact", tr_options={"regularize": False}),
+               # lsmr's own stopping rules, start and printing, and SciPy's
+               # defaults: only how exactly SciPy solves each step.
+               dict(tr_solver="lsmr", tr_options={"atol": 1e-4, "btol": 1e-4,
+                                                  "conlim": 1e6, "maxiter": 3,
+                                                  "show": False, "x0": np.ones(2),
+                                                  "regularize": True, "damp": 0.0})):
         r = ceres_asker.least_squares(fun, start, jac=jac, loss="soft_l1", **kw)
         np.testing.assert_array_equal(r.x, ref.x)
+
+
+def test_tr_options_lsmr_does_not_take_are_a_type_error_as_in_scipy():
+    fun, jac, start, _ = line_problem(0, 0.3, n=50)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'tol'"):
+        ceres_asker.least_squares(fun, start, jac=jac, tr_solver="lsmr",
+                                  tr_options={"tol": 1e-3})
+    # The sparse default is 'lsmr', as SciPy's is.
+    with pytest.raises(ValueError, match="damp"):
+        ceres_asker.least_squares(fun, start, jac=jac, jac_sparsity=np.ones((50, 2)),
+                                  tr_options={"damp": 0.5})
+    # And SciPy raises the same for that name, and ignores any with 'exact'.
+    import scipy.optimize
+    scipy.optimize.least_squares(fun, start, jac=jac,
+                                 tr_options={"damp": 1.0, "anything": 3})
+    with pytest.raises(TypeError, match="unexpected keyword argument 'tol'"):
+        scipy.optimize.least_squares(fun, start, jac=jac, tr_solver="lsmr",
+                                     tr_options={"tol": 1e-3})
