@@ -247,22 +247,30 @@ TEST(VectorizedLossFunction, RestorationsAreTheSame) {
 
 // Runs of blocks: consecutive blocks sharing a vectorized loss are one batch;
 // plain blocks and other losses between them keep their own evaluations.
+// Block i gets losses[i % 5]: the plain blocks (null) are not robust, so the
+// robust blocks run first, first, second, second-vectorized, ... With
+// `whole_runs` every batch is a whole run (M-HQ's lifting rounds shrink).
+void ExpectMixedLossesRunAsThemselves(Method method, const ceres::LossFunction* first,
+                                      const ceres::LossFunction* second, bool whole_runs) {
+  CountingVectorizedLoss vectorized(first);
+  CountingVectorizedLoss other(second);
+  Line plain(150, {first, first, nullptr, second, second});
+  Line batched(150, {&vectorized, &vectorized, nullptr, second, &other});
+  const Summary a = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &plain);
+  const Summary b = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &batched);
+  const std::string what = std::string(MethodToString(method)) + " mixed";
+  ExpectSameRun(a, b, plain, batched, what);
+  EXPECT_GT(vectorized.batches, 0) << what;
+  EXPECT_GT(other.batches, 0) << what;
+  if (!whole_runs) return;
+  for (int size : vectorized.batch_sizes) EXPECT_EQ(size, 2) << what;
+  for (int size : other.batch_sizes) EXPECT_EQ(size, 1) << what;
+}
+
 TEST(VectorizedLossFunction, MixedLossesRunAsWithTheLossesThemselves) {
   SmoothTruncatedLoss kernel(1.0);
   ceres::CauchyLoss cauchy(0.5);
-  CountingVectorizedLoss vectorized(&kernel);
-  CountingVectorizedLoss other(&cauchy);
-  // Block i gets losses[i % 5]: the plain blocks (null) are not robust, so
-  // the robust blocks run kernel, kernel, cauchy, cauchy-vectorized, ...
-  Line plain(150, {&kernel, &kernel, nullptr, &cauchy, &cauchy});
-  Line batched(150, {&vectorized, &vectorized, nullptr, &cauchy, &other});
-  const Summary a = SolveLine(Method::kAsker, ceres::DENSE_NORMAL_CHOLESKY, &plain);
-  const Summary b = SolveLine(Method::kAsker, ceres::DENSE_NORMAL_CHOLESKY, &batched);
-  ExpectSameRun(a, b, plain, batched, "mixed");
-  EXPECT_GT(vectorized.batches, 0);
-  EXPECT_GT(other.batches, 0);
-  for (int size : vectorized.batch_sizes) EXPECT_EQ(size, 2);
-  for (int size : other.batch_sizes) EXPECT_EQ(size, 1);
+  ExpectMixedLossesRunAsThemselves(Method::kAsker, &kernel, &cauchy, true);
 }
 
 // M-HQ lifts every block's loss by a search of ~60 evaluations: a vectorized
@@ -288,15 +296,8 @@ TEST(VectorizedLossFunction, MhqRunsAsWithTheLossItself) {
   }
   // Ten times the blocks: not ten times the calls.
   EXPECT_LT(calls[1], 2 * calls[0]) << calls[0] << " " << calls[1];
-
-  CountingVectorizedLoss vectorized(&cauchy), other(&soft_l1);
-  Line plain(150, {&cauchy, &cauchy, nullptr, &soft_l1, &soft_l1});
-  Line batched(150, {&vectorized, &vectorized, nullptr, &soft_l1, &other});
-  const Summary a = SolveLine(Method::kMhq, ceres::DENSE_NORMAL_CHOLESKY, &plain);
-  const Summary b = SolveLine(Method::kMhq, ceres::DENSE_NORMAL_CHOLESKY, &batched);
-  ExpectSameRun(a, b, plain, batched, "mhq mixed");
-  EXPECT_GT(vectorized.batches, 0);
-  EXPECT_GT(other.batches, 0);
+  // (Not the truncated kernel: M-HQ lifts that one in closed form.)
+  ExpectMixedLossesRunAsThemselves(Method::kMhq, &cauchy, &soft_l1, false);
 }
 
 TEST(KernelBatch, EvaluatesEveryBlockAsItsLossDoes) {
