@@ -209,6 +209,7 @@ OwnSolve CholmodsOwnSolve(const SparseSystem& system, int ordering = CHOLMOD_AMD
   common.nmethods = 1;
   common.method[0].ordering = ordering;
   common.postorder = 1;
+  common.supernodal_switch = kCholmodSupernodalSwitch;
   const int n = static_cast<int>(system.rhs.size());
   const int nnz = static_cast<int>(system.values.size());
   cholmod_sparse* a = cholmod_allocate_sparse(n, n, nnz, 1, 1, 1, CHOLMOD_REAL, &common);
@@ -278,6 +279,33 @@ TEST(CholmodReducedSolver, GivesCholmodsOwnStepToTheLastBit) {
     }
   }
   EXPECT_EQ(forms.size(), 2u) << "not both simplicial and supernodal factors";
+}
+
+// Below kCholmodSupernodalSwitch flops per entry of L the factor is
+// simplicial, above it supernodal: CHOLMOD's own default switch (40) would
+// make the systems in between supernodal. The steps stay CHOLMOD's own (to
+// the bit, with the same switch) in both bands.
+TEST(CholmodReducedSolver, FactorsSimpliciallyBelowTheSupernodalSwitch) {
+  ASSERT_GT(kCholmodSupernodalSwitch, 40.0);
+  int between = 0, above = 0;
+  for (int extra = 10; extra <= 600 && (between < 2 || above < 1); extra += 10) {
+    SCOPED_TRACE(::testing::Message() << extra << " couplings");
+    const SparseSystem system(200, extra, 3);
+    const OwnSolve own = CholmodsOwnSolve(system);
+    const double work = own.flops / own.lnz;
+    if (work < 40.0) continue;
+    std::string error;
+    auto solver = CreateReducedSystemSolver(system.structure(), nullptr, 1, &error);
+    ASSERT_NE(solver, nullptr) << error;
+    const bool expect_supernodal = work >= kCholmodSupernodalSwitch;
+    EXPECT_EQ(CholmodFactorIsSupernodal(*solver), expect_supernodal) << work;
+    EXPECT_EQ(own.supernodal, expect_supernodal) << work;
+    (expect_supernodal ? above : between) += 1;
+    ExpectSolution(system, own.solution, system.WithOtherValues(5),
+                   CholmodsOwnSolve(system.WithOtherValues(5)).solution);
+  }
+  EXPECT_GE(between, 2) << "no system between 40 and the switch";
+  EXPECT_GE(above, 1) << "no system above the switch";
 }
 
 TEST(CholmodReducedSolver, OrdersByNestedDissectionWhereItSavesWork) {

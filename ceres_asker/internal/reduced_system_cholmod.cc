@@ -50,6 +50,7 @@ class CholmodReducedSolver : public ReducedSystemSolver {
     common_.nmethods = 1;
     common_.method[0].ordering = CHOLMOD_AMD;
     common_.postorder = 1;
+    common_.supernodal_switch = kCholmodSupernodalSwitch;
   }
   ~CholmodReducedSolver() override {
     cholmod_free_dense(&work_e_, &common_);
@@ -77,6 +78,7 @@ class CholmodReducedSolver : public ReducedSystemSolver {
   }
   int num_iterations() const override { return num_iterations_; }
   bool factors_own_copy() const { return permuted_ != nullptr; }
+  bool supernodal() const { return factor_ != nullptr && factor_->is_super; }
 
  private:
   // Replaces the AMD analysis by METIS's nested dissection where that
@@ -345,6 +347,11 @@ bool CholmodReducedSolver::Solve(std::string* message) {
 bool CholmodFactorsItsOwnPermutedCopy(const ReducedSystemSolver& solver) {
   const auto* cholmod = dynamic_cast<const CholmodReducedSolver*>(&solver);
   return cholmod != nullptr && cholmod->factors_own_copy();
+}
+
+bool CholmodFactorIsSupernodal(const ReducedSystemSolver& solver) {
+  const auto* cholmod = dynamic_cast<const CholmodReducedSolver*>(&solver);
+  return cholmod != nullptr && cholmod->supernodal();
 }
 
 std::unique_ptr<ReducedSystemSolver> CreateCholmodReducedSolver(

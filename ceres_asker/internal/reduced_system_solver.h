@@ -109,6 +109,19 @@ std::unique_ptr<ReducedSystemSolver> CreateConjugateGradientsReducedSolver(
 // analysis (reduced_system_cholmod.cc), not a copy CHOLMOD makes in every
 // factorisation. For the tests.
 bool CholmodFactorsItsOwnPermutedCopy(const ReducedSystemSolver& solver);
+// Whether the direct solver's factor is supernodal. For the tests.
+bool CholmodFactorIsSupernodal(const ReducedSystemSolver& solver);
+
+// The factorisation's work per entry of L (CHOLMOD's flops / nnz(L) of the
+// analysis) below which the direct reduced solve factors simplicially
+// (CHOLMOD's supernodal_switch; its default is 40). Measured on pose graphs
+// with added outliers, one thread, Debian 12's CHOLMOD and BLAS
+// (docs/POSE_GRAPH.md, "Simplicial or supernodal"): between 40 and 75 the
+// simplicial factorisation took the ASKER runs 0.63–1.02× the time, from
+// 140 up 1.4–2.6×; supernodal factors of small supernodes (about 10 columns
+// on those graphs) pay a BLAS call and an OpenMP region per supernode. The
+// BAL files' reduced camera matrices (74–196, dense) stay supernodal.
+inline constexpr double kCholmodSupernodalSwitch = 70.0;
 
 }  // namespace internal
 }  // namespace ceres_asker
