@@ -131,12 +131,17 @@ def test_a_wrong_shape_mid_solve_is_a_value_error():
         ceres_asker.least_squares(fun, start, jac=jac, loss=changing)
 
 
-def test_a_callable_loss_with_two_threads():
-    # Blocks evaluated on the thread pool take the GIL for the loss.
+@pytest.mark.parametrize("method", ["asker", "ceres", "mhq"])
+def test_a_callable_loss_with_two_threads(method):
+    # Blocks evaluated on the thread pool take the GIL for the loss (with
+    # 'ceres', Ceres' evaluation threads read the batch made before).
     fun, jac, start, _ = line_problem(3, 0.3, n=300)
-    named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", num_threads=2)
-    mine = ceres_asker.least_squares(fun, start, jac=jac, loss=cauchy, num_threads=2)
+    named = ceres_asker.least_squares(fun, start, jac=jac, loss="cauchy", num_threads=2,
+                                      method=method)
+    mine = ceres_asker.least_squares(fun, start, jac=jac, loss=cauchy, num_threads=2,
+                                     method=method)
     np.testing.assert_allclose(mine.x, named.x, rtol=1e-9)
+    assert mine.nit == named.nit
 
 
 def test_mhq_lifts_a_callable_loss_in_rounds_not_per_residual():
