@@ -102,8 +102,6 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
     }
   }
 
-  void UpdateLiftings() { Lift(weights_, &liftings_); }
-
   void SetModel(double lambda) {
     lambda_ = lambda;
     if (step_solver_.fused()) return;  // the linearisation calls Model()
@@ -135,9 +133,9 @@ class MhqMinimizer final : public Minimizer, public BlockModeler {
     // paper's Table 1 has 82.3 % and 69.0 %; started at the minimiser the
     // same runs end at 2284.6 and 5149.5, worse than IRLS.
     std::fill(weights_.begin(), weights_.end(), 1.0);
-    UpdateLiftings();
     double lambda = options_.irls_initial_lambda;
     double lifted = LiftedCost(data_.squared_norms(), weights_);
+    liftings_ = trial_liftings_;  // LiftedCost lifted weights_
 
     IterationRecord record0;
     record0.cost = current_cost_;

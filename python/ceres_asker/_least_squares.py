@@ -207,13 +207,14 @@ def _check_tr_options(tr_solver: str, tr_options: Optional[Mapping[str, Any]]) -
     them; with 'lsmr' the options of scipy.sparse.linalg.lsmr and 'regularize'.
     Those that only change how exactly the step is solved are accepted with
     no effect; those that change the step itself are refused, and a name
-    lsmr does not take is a TypeError, as it is in SciPy."""
+    lsmr does not take is a TypeError, as it is in SciPy (here before the
+    solve; SciPy finds it at its first lsmr call)."""
     if not tr_options or tr_solver == "exact":
         return
     for key, value in dict(tr_options).items():
         if key in _LSMR_SOLVE_OPTIONS:
             continue
-        if key == "regularize" and value is True:
+        if key == "regularize" and value:
             continue  # SciPy's default: its lsmr step is damped; ours always is
         if key in ("regularize", "damp"):
             if key == "damp" and value == 0:
@@ -661,9 +662,11 @@ def least_squares(
             jac_sparsity = J0
     if jac_sparsity is not None:
         sparsity = _Sparsity(jac_sparsity, m, n)
-    # (SciPy's default: 'exact' for a dense Jacobian at x0, else 'lsmr'.)
-    _check_tr_options(tr_solver or ("lsmr" if sparsity is not None else "exact"),
-                      tr_options)
+    # SciPy's default tr_solver: 'exact' for a dense Jacobian at x0, else
+    # 'lsmr'. A callable jac's value at x0 decides (SciPy uses jac_sparsity
+    # only for finite differences); without one, jac_sparsity does.
+    sparse_j0 = _is_sparse(J0) if J0 is not None else jac_sparsity is not None
+    _check_tr_options(tr_solver or ("lsmr" if sparse_j0 else "exact"), tr_options)
     if callable(jac) and sparsity is not None:
         def jac_wrapped(x: np.ndarray, f: np.ndarray) -> np.ndarray:
             return sparsity.values(jac(x, *args, **kwargs))

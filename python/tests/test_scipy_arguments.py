@@ -229,14 +229,34 @@ def test_tr_options_lsmr_does_not_take_are_a_type_error_as_in_scipy():
     with pytest.raises(TypeError, match="unexpected keyword argument 'tol'"):
         ceres_asker.least_squares(fun, start, jac=jac, tr_solver="lsmr",
                                   tr_options={"tol": 1e-3})
-    # The sparse default is 'lsmr', as SciPy's is.
+    # The default is 'lsmr' where the Jacobian at x0 is sparse, as SciPy's
+    # is: finite differences over jac_sparsity; and 'exact' for a callable
+    # jac that returns a dense array, jac_sparsity or not (SciPy uses that
+    # only for finite differences), so tr_options are ignored then.
+    pattern = np.ones((50, 2))
     with pytest.raises(ValueError, match="damp"):
-        ceres_asker.least_squares(fun, start, jac=jac, jac_sparsity=np.ones((50, 2)),
+        ceres_asker.least_squares(fun, start, jac_sparsity=pattern,
                                   tr_options={"damp": 0.5})
-    # And SciPy raises the same for that name, and ignores any with 'exact'.
+    ref = ceres_asker.least_squares(fun, start, jac=jac, jac_sparsity=pattern)
+    r = ceres_asker.least_squares(fun, start, jac=jac, jac_sparsity=pattern,
+                                  tr_options={"damp": 0.5, "anything": 1})
+    np.testing.assert_array_equal(r.x, ref.x)
+    # SciPy's lsmr takes regularize as a truth value.
+    ceres_asker.least_squares(fun, start, jac=jac, tr_solver="lsmr",
+                              tr_options={"regularize": np.True_})
+    # And SciPy does the same with these, and ignores any with 'exact'.
     import scipy.optimize
     scipy.optimize.least_squares(fun, start, jac=jac,
                                  tr_options={"damp": 1.0, "anything": 3})
+    scipy.optimize.least_squares(fun, start, jac=jac, jac_sparsity=pattern,
+                                 tr_options={"damp": 0.5, "anything": 1})
+    scipy.optimize.least_squares(fun, start, jac=jac, tr_solver="lsmr",
+                                 tr_options={"regularize": np.True_})
+    # (There SciPy's lsmr takes damp, which changes its step; ceres_asker
+    # refuses it, above, and the unknown name is SciPy's TypeError.)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'anything'"):
+        scipy.optimize.least_squares(fun, start, jac_sparsity=pattern,
+                                     tr_options={"damp": 0.5, "anything": 1})
     with pytest.raises(TypeError, match="unexpected keyword argument 'tol'"):
         scipy.optimize.least_squares(fun, start, jac=jac, tr_solver="lsmr",
                                      tr_options={"tol": 1e-3})
