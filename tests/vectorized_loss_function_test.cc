@@ -3,6 +3,7 @@
 // the bit.
 #include "ceres_asker/vectorized_loss_function.h"
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -248,29 +249,38 @@ TEST(VectorizedLossFunction, RestorationsAreTheSame) {
 // Runs of blocks: consecutive blocks sharing a vectorized loss are one batch;
 // plain blocks and other losses between them keep their own evaluations.
 // Block i gets losses[i % 5]: the plain blocks (null) are not robust, so the
-// robust blocks run first, first, second, second-vectorized, ... With
-// `whole_runs` every batch is a whole run (M-HQ's lifting rounds shrink).
-void ExpectMixedLossesRunAsThemselves(Method method, const ceres::LossFunction* first,
-                                      const ceres::LossFunction* second, bool whole_runs) {
+// robust blocks run first, first, second, second-vectorized, ...
+struct MixedRun {
+  Summary plain, batched;
+  double plain_x[2], batched_x[2];
+  std::vector<int> first_batches, second_batches;  // sizes of each call
+};
+MixedRun RunMixed(Method method, const ceres::LossFunction* first,
+                  const ceres::LossFunction* second) {
   CountingVectorizedLoss vectorized(first);
   CountingVectorizedLoss other(second);
   Line plain(150, {first, first, nullptr, second, second});
   Line batched(150, {&vectorized, &vectorized, nullptr, second, &other});
-  const Summary a = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &plain);
-  const Summary b = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &batched);
-  const std::string what = std::string(MethodToString(method)) + " mixed";
-  ExpectSameRun(a, b, plain, batched, what);
-  EXPECT_GT(vectorized.batches, 0) << what;
-  EXPECT_GT(other.batches, 0) << what;
-  if (!whole_runs) return;
-  for (int size : vectorized.batch_sizes) EXPECT_EQ(size, 2) << what;
-  for (int size : other.batch_sizes) EXPECT_EQ(size, 1) << what;
+  MixedRun r;
+  r.plain = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &plain);
+  r.batched = SolveLine(method, ceres::DENSE_NORMAL_CHOLESKY, &batched);
+  std::copy(plain.p, plain.p + 2, r.plain_x);
+  std::copy(batched.p, batched.p + 2, r.batched_x);
+  r.first_batches = vectorized.batch_sizes;
+  r.second_batches = other.batch_sizes;
+  return r;
 }
 
 TEST(VectorizedLossFunction, MixedLossesRunAsWithTheLossesThemselves) {
   SmoothTruncatedLoss kernel(1.0);
   ceres::CauchyLoss cauchy(0.5);
-  ExpectMixedLossesRunAsThemselves(Method::kAsker, &kernel, &cauchy, true);
+  const MixedRun r = RunMixed(Method::kAsker, &kernel, &cauchy);
+  ExpectSameRun(r.plain, r.batched, r.plain_x, r.batched_x, 2, "asker mixed");
+  // Every batch is a whole run: two blocks of the first, one of the second.
+  ASSERT_FALSE(r.first_batches.empty());
+  ASSERT_FALSE(r.second_batches.empty());
+  for (int size : r.first_batches) EXPECT_EQ(size, 2);
+  for (int size : r.second_batches) EXPECT_EQ(size, 1);
 }
 
 // M-HQ lifts every block's loss by a search of ~60 evaluations: a vectorized
@@ -296,8 +306,14 @@ TEST(VectorizedLossFunction, MhqRunsAsWithTheLossItself) {
   }
   // Ten times the blocks: not ten times the calls.
   EXPECT_LT(calls[1], 2 * calls[0]) << calls[0] << " " << calls[1];
-  // (Not the truncated kernel: M-HQ lifts that one in closed form.)
-  ExpectMixedLossesRunAsThemselves(Method::kMhq, &cauchy, &soft_l1, false);
+  // Mixed (not the truncated kernel: M-HQ lifts that one in closed form).
+  // The lifting's rounds shrink, so a batch is at most a whole run.
+  const MixedRun r = RunMixed(Method::kMhq, &cauchy, &soft_l1);
+  ExpectSameRun(r.plain, r.batched, r.plain_x, r.batched_x, 2, "mhq mixed");
+  ASSERT_FALSE(r.first_batches.empty());
+  ASSERT_FALSE(r.second_batches.empty());
+  for (int size : r.first_batches) EXPECT_LE(size, 2);
+  for (int size : r.second_batches) EXPECT_EQ(size, 1);
 }
 
 TEST(KernelBatch, EvaluatesEveryBlockAsItsLossDoes) {
