@@ -89,7 +89,6 @@ class IrlsFamilyMinimizer final : public Minimizer, public BlockModeler {
     return data_.kernels().Evaluate(LevelArgument{data_, squared_norms, eta2});
   }
 
-
   // ρ_k'(‖r‖²) = ρ'(‖r‖²/η_k²), clamped to ≥ 0; plain blocks weigh 1.
   void LevelWeights(int level, std::vector<double>* weights) const {
     const double eta2 = std::ldexp(1.0, 2 * level);

@@ -212,13 +212,11 @@ def _check_tr_options(tr_solver: str, tr_options: Optional[Mapping[str, Any]]) -
     if not tr_options or tr_solver == "exact":
         return
     for key, value in dict(tr_options).items():
-        if key in _LSMR_SOLVE_OPTIONS:
+        # (regularize=True and damp=0 are SciPy's own defaults.)
+        if (key in _LSMR_SOLVE_OPTIONS or (key == "regularize" and value)
+                or (key == "damp" and value == 0)):
             continue
-        if key == "regularize" and value:
-            continue  # SciPy's default: its lsmr step is damped; ours always is
         if key in ("regularize", "damp"):
-            if key == "damp" and value == 0:
-                continue
             raise ValueError(f"`tr_options['{key}'] = {value!r}` changes SciPy's lsmr "
                              "step; ceres_asker's damped step has no equivalent of it "
                              "(accepted: regularize=True, damp=0, and lsmr's "

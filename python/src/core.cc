@@ -108,7 +108,6 @@ class SparseComponentCost final : public ceres::CostFunction {
   std::vector<std::vector<int>> slots_;
 };
 
-
 /// After every iteration: stop on a pending error, on Ctrl-C (the signal
 /// handler only sets a flag; PyErr_CheckSignals runs it and raises
 /// KeyboardInterrupt), or when the user's callback asks to.
@@ -149,9 +148,8 @@ class PythonIterationCallback final : public ceres_asker::IterationCallback {
 /// method='ceres' (Ceres calls a loss per block) BatchedBlockLosses below
 /// batches it, and 'mhq' solves the liftings of all blocks in rounds of
 /// one call each (half_quadratic.h). What the callable raises, or a wrong
-/// shape, is
-/// kept by the shared evaluation (the solve stops, least_squares re-raises
-/// it) and ρ is NaN, which the minimiser refuses.
+/// shape, is kept by the shared evaluation (the solve stops, least_squares
+/// re-raises it) and ρ is NaN, which the minimiser refuses.
 class PythonLoss final : public ceres_asker::VectorizedLossFunction {
  public:
   PythonLoss(py::object loss, double f_scale)
@@ -585,15 +583,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
 
   // The residuals and weights at the returned x (the best iterate).
   std::vector<double> f(m);
-  bool have_f = evaluation.Lookup(zp, f.data());
-  if (!have_f && !evaluation.failed()) {
-    have_f = true;
-    for (int i = 0; i < m && have_f; ++i) {
-      have_f = sparse ? evaluation.SparseComponent(zp, i, &f[i], false,
-                                                   [](const double*) {})
-                      : evaluation.Component(zp, i, &f[i], nullptr);
-    }
-  }
+  const bool have_f = evaluation.Residuals(zp, f.data());
   if (sparse) {
     for (int k = 0; k < n; ++k) xp[permutation[k]] = z[k];
   }

@@ -73,23 +73,20 @@ void SharedEvaluation::Seed(const double* x, const double* f,
   }
 }
 
-bool SharedEvaluation::Lookup(const double* x, double* f) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const Entry* e = Find(x);
-  if (e == nullptr) return false;
-  std::copy(e->f.begin(), e->f.end(), f);
-  return true;
+SharedEvaluation::Entry* SharedEvaluation::FindOrCall(const double* x) {
+  Entry* e = Find(x);
+  if (e != nullptr) return e;
+  e = NewEntry(x);
+  if (!CallFunction(e)) return nullptr;
+  e->valid = true;
+  return e;
 }
 
 bool SharedEvaluation::Residuals(const double* x, double* f) {
-  if (failed_.load()) return false;
   std::lock_guard<std::mutex> lock(mutex_);
-  Entry* e = Find(x);
-  if (e == nullptr) {
-    e = NewEntry(x);
-    if (!CallFunction(e)) return false;
-    e->valid = true;
-  }
+  const Entry* e = Find(x);
+  if (e == nullptr && !failed_.load()) e = FindOrCall(x);
+  if (e == nullptr) return false;
   std::copy(e->f.begin(), e->f.end(), f);
   return true;
 }
@@ -193,12 +190,8 @@ bool SharedEvaluation::Component(const double* x, int i, double* residual,
   if (failed_.load()) return false;
   const std::unique_lock<std::mutex> lock = Lock();
   if (failed_.load()) return false;
-  Entry* e = Find(x);
-  if (e == nullptr) {
-    e = NewEntry(x);
-    if (!CallFunction(e)) return false;
-    e->valid = true;
-  }
+  Entry* e = FindOrCall(x);
+  if (e == nullptr) return false;
   if (jacobian_row != nullptr && !e->has_jacobian && !CallJacobian(e)) {
     return false;
   }

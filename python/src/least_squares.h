@@ -80,10 +80,9 @@ class SharedEvaluation {
   int num_function_calls() const { return num_function_calls_; }
   int num_jacobian_calls() const { return num_jacobian_calls_; }
 
-  /// Copies the cached residuals at x into f and returns true, if cached.
-  bool Lookup(const double* x, double* f);
-  /// All m residuals at x into f: from the cache, else by calling fun once.
-  /// False if a call into Python raised (or had already raised).
+  /// All m residuals at x into f: from the cache, else (unless a call
+  /// into Python has already raised) by calling fun once. False if there
+  /// are none.
   bool Residuals(const double* x, double* f);
 
  private:
@@ -104,6 +103,9 @@ class SharedEvaluation {
     return serial_ ? std::unique_lock<std::mutex>() : std::unique_lock<std::mutex>(mutex_);
   }
   Entry* NewEntry(const double* x);
+  // The entry at x, a new one filled by calling fun if there is none; null
+  // if that raised. With the lock held.
+  Entry* FindOrCall(const double* x);
   // Fill entry->f / entry->jacobian by calling Python (takes the GIL).
   bool CallFunction(Entry* entry);
   bool CallJacobian(Entry* entry);
@@ -137,12 +139,8 @@ bool SharedEvaluation::SparseComponent(const double* z, int i, double* residual,
   if (failed_.load()) return false;
   const std::unique_lock<std::mutex> lock = Lock();
   if (failed_.load()) return false;
-  Entry* e = Find(z);
-  if (e == nullptr) {
-    e = NewEntry(z);
-    if (!CallFunction(e)) return false;
-    e->valid = true;
-  }
+  Entry* e = FindOrCall(z);
+  if (e == nullptr) return false;
   if (with_jacobian && !e->has_jacobian && !CallJacobian(e)) return false;
   *residual = e->f[i];
   if (with_jacobian) read(e->jacobian.data());
