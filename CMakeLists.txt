@@ -32,6 +32,13 @@ include(GNUInstallDirs)
 find_package(Ceres 2.1 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 include(cmake/Sanitizers.cmake)
+option(CERES_ASKER_USE_SYSTEM_BLAS
+  "Link the generic libblas.so.3 (the system's selected BLAS), not ATLAS' own libraries that Debian's Ceres target names"
+  ON)
+if(CERES_ASKER_USE_SYSTEM_BLAS)
+  include(cmake/SystemBlas.cmake)
+  ceres_asker_use_system_blas()
+endif()
 
 add_library(ceres_asker
   ceres_asker/internal/asker_minimizer.cc

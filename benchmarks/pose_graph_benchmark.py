@@ -138,7 +138,8 @@ class Runner:
 
     def fresh_run(self, flags):
         """One call of the solver, not cached: its RESULT line, or {"error": ...}."""
-        proc = subprocess.run([self.solver] + flags, capture_output=True, text=True)
+        proc = subprocess.run([self.solver] + flags, capture_output=True, text=True,
+                              env=blas_threads_env(self.args.num_threads))
         result = None
         for line in proc.stdout.splitlines():
             if line.startswith("RESULT "):
@@ -146,6 +147,16 @@ class Runner:
         if result is None:
             result = {"error": (proc.stderr or proc.stdout).strip()[-500:]}
         return result
+
+
+def blas_threads_env(num_threads):
+    """The environment for a solver run: OpenBLAS' own threads (CHOLMOD's
+    supernodal factorisation runs in the system's BLAS) held to the run's
+    thread count, so that "one thread" means one core against GTSAM. A value
+    the caller set is kept."""
+    env = dict(os.environ)
+    env.setdefault("OPENBLAS_NUM_THREADS", str(num_threads))
+    return env
 
 
 def run_gtsam(graph_path, reference_csv, dimension, num_odometry_mask, num_threads):
