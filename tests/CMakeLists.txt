@@ -28,6 +28,10 @@ ceres_asker_add_test(thread_pool_test thread_pool_test.cc)
 ceres_asker_add_test(reduced_system_cholmod_test reduced_system_cholmod_test.cc
                      LIBS SuiteSparse::CHOLMOD)
 ceres_asker_add_test(options_test options_test.cc)
+if(CERES_ASKER_USE_SYSTEM_BLAS)
+  ceres_asker_add_test(system_blas_test system_blas_test.cc
+                       LIBS SuiteSparse::CHOLMOD ${CMAKE_DL_LIBS})
+endif()
 ceres_asker_add_test(damping_scaling_test damping_scaling_test.cc)
 ceres_asker_add_test(smooth_truncated_loss_test smooth_truncated_loss_test.cc)
 ceres_asker_add_test(vectorized_loss_function_test vectorized_loss_function_test.cc)
