@@ -76,6 +76,7 @@ if(CERES_ASKER_INSTALL)
   install(FILES
     "${PROJECT_BINARY_DIR}/cmake/install/ceres_askerConfig.cmake"
     "${PROJECT_BINARY_DIR}/ceres_askerConfigVersion.cmake"
+    "${PROJECT_SOURCE_DIR}/cmake/SystemBlas.cmake"
     DESTINATION ${CERES_ASKER_INSTALL_CMAKEDIR}
     COMPONENT ceres_asker_Development)
 
@@ -92,6 +93,8 @@ if(CERES_ASKER_INSTALL)
     "${PROJECT_BINARY_DIR}/ceres_askerConfig.cmake"
     INSTALL_DESTINATION "${PROJECT_BINARY_DIR}"
     INSTALL_PREFIX "${PROJECT_BINARY_DIR}")
+  configure_file("${PROJECT_SOURCE_DIR}/cmake/SystemBlas.cmake"
+                 "${PROJECT_BINARY_DIR}/SystemBlas.cmake" COPYONLY)
 
   # ---- pkg-config -----------------------------------------------------------
   # The prefix written into ceres_asker.pc is the one given at install time
