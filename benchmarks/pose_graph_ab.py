@@ -14,7 +14,16 @@ and parking-garage at 10 %, and the timing study's runs above 0.2x GTSAM's
 time (synthetic_3d at 10 % and 30 %, synthetic_2d at 30 % plausible), and
 M3500 at 30 % and intel at 50 % uniform; 1 thread, at most 100 iterations
 and 60 s.
-Graphs whose file is missing are skipped."""
+Graphs whose file is missing are skipped.
+
+Two BLAS libraries with one build (docs/POSE_GRAPH.md, "The BLAS"): pass the
+same build twice and --base_lib_dir / --new_lib_dir (each side's
+LD_LIBRARY_PATH), e.g.
+    python3 benchmarks/pose_graph_ab.py --base_build=build --new_build=build \
+        --base_lib_dir=/usr/lib/x86_64-linux-gnu/atlas \
+        --new_lib_dir=/usr/lib/x86_64-linux-gnu/openblas-pthread \
+        --runs=FR079:0.9:plausible:2,intel:0.3:uniform:1 --repeats=4
+OpenBLAS' own threads are held to the runs' one (OPENBLAS_NUM_THREADS=1)."""
 import argparse
 import json
 import os
@@ -40,8 +49,11 @@ def solver(build):
     return os.path.join(build, "examples", "pose_graph", "pose_graph_solver")
 
 
-def run(cmd):
-    out = subprocess.run(cmd, capture_output=True, text=True).stdout
+def run(cmd, lib_dir=""):
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    if lib_dir:
+        env["LD_LIBRARY_PATH"] = lib_dir
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env).stdout
     for line in out.splitlines():
         if line.startswith("RESULT "):
             return json.loads(line[len("RESULT "):])
@@ -58,8 +70,22 @@ def main():
     parser.add_argument("--work", default="pose_graph_ab", help="references and raw runs")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--datasets", default="", help="only these (comma-separated)")
+    parser.add_argument("--runs", default="",
+                        help="instead of the default runs: dataset:p:model:seed,...")
+    parser.add_argument("--base_lib_dir", default="", help="LD_LIBRARY_PATH of the base runs")
+    parser.add_argument("--new_lib_dir", default="", help="LD_LIBRARY_PATH of the new runs")
     args = parser.parse_args()
     builds = {"base": args.base_build, "new": args.new_build}
+    lib_dirs = {"base": args.base_lib_dir, "new": args.new_lib_dir}
+    runs = RUNS
+    if args.runs:
+        runs = []
+        for spec in args.runs.split(","):
+            try:
+                dataset, p, model, seed = spec.split(":")
+                runs.append((dataset, float(p), model, (int(seed),)))
+            except ValueError:
+                sys.exit(f"pose_graph_ab.py: --runs: '{spec}' is not dataset:p:model:seed")
     for b in builds.values():
         if not os.path.exists(solver(b)):
             sys.exit(f"pose_graph_ab.py: no {solver(b)}")
@@ -68,7 +94,7 @@ def main():
     print("| graph | p | model | seed | base s | new s | new / base | same result |")
     print("|---|---:|---|---:|---:|---:|---:|---|")
     only = set(filter(None, args.datasets.split(",")))
-    for dataset, p, model, seeds in RUNS:
+    for dataset, p, model, seeds in runs:
         if only and dataset not in only:
             continue
         inp = ([f"--input={dataset}"] if dataset.startswith("synthetic") else
@@ -87,7 +113,7 @@ def main():
                     r = run([solver(builds[b])] + inp + [
                         f"--reference={ref}", "--method=asker", f"--outlier_fraction={p}",
                         f"--outlier_model={model}", f"--seed={seed}", "--num_threads=1",
-                        "--max_solver_time_in_seconds=60"])
+                        "--max_solver_time_in_seconds=60"], lib_dirs[b])
                     times[b].append(r["time"])
                     kept[b] = tuple(r[k] for k in KEPT)
             base, new = statistics.median(times["base"]), statistics.median(times["new"])
