@@ -23,7 +23,8 @@ LD_LIBRARY_PATH), e.g.
         --base_lib_dir=/usr/lib/x86_64-linux-gnu/atlas \
         --new_lib_dir=/usr/lib/x86_64-linux-gnu/openblas-pthread \
         --runs=FR079:0.9:plausible:2,intel:0.3:uniform:1 --repeats=4
-OpenBLAS' own threads are held to the runs' one (OPENBLAS_NUM_THREADS=1)."""
+OpenBLAS' own threads are held to the runs' one (OPENBLAS_NUM_THREADS=1
+unless set)."""
 import argparse
 import json
 import os
@@ -50,7 +51,8 @@ def solver(build):
 
 
 def run(cmd, lib_dir=""):
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    env = dict(os.environ)
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")  # the runs' one thread
     if lib_dir:
         env["LD_LIBRARY_PATH"] = lib_dir
     out = subprocess.run(cmd, capture_output=True, text=True, env=env).stdout

@@ -84,8 +84,8 @@ SharedEvaluation::Entry* SharedEvaluation::FindOrCall(const double* x) {
 
 bool SharedEvaluation::Residuals(const double* x, double* f) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const Entry* e = Find(x);
-  if (e == nullptr && !failed_.load()) e = FindOrCall(x);
+  // After a call into Python raised, only what is cached.
+  const Entry* e = failed_.load() ? Find(x) : FindOrCall(x);
   if (e == nullptr) return false;
   std::copy(e->f.begin(), e->f.end(), f);
   return true;
