@@ -2,7 +2,10 @@
 // edge_residuals.h, angle_manifold.h): the whitening against a hand
 // computation, the manifold updates, the gauge, which edges are robust and at
 // which threshold.
+#include <algorithm>
 #include <cmath>
+#include <memory>
+#include <random>
 #include <string>
 
 #include "ceres/manifold.h"
@@ -84,6 +87,126 @@ TEST(EdgeResidual, WhitenedSquaredNormIsTheMahalanobisError3d) {
   double sum = 0.0;
   for (double v : r) sum += v * v;
   EXPECT_NEAR(sum, e.dot(information * e), 1e-12);
+}
+
+// The written-out Jacobians against automatic differentiation of the same
+// residual, in all 14 ambient coordinates: at random poses and edges, off the
+// unit sphere (Ceres evaluates there too: a trial point's quaternion before
+// the manifold normalises it, and the ambient derivatives are what it
+// projects), and on both sides of the Δ.w sign flip.
+TEST(EdgeResidual, WrittenOutJacobiansAreTheAutomaticOnes3d) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto random_quaternion = [&]() {
+    Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
+    return q.normalized();
+  };
+  int flipped = 0, unflipped = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Pose3d z;
+    z.p = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    z.q = random_quaternion();
+    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random();
+    const Eigen::Matrix<double, 6, 6> information =
+        a * a.transpose() + Eigen::Matrix<double, 6, 6>::Identity();
+    Eigen::Vector3d p_a(normal(rng), normal(rng), normal(rng));
+    Eigen::Vector3d p_b(normal(rng), normal(rng), normal(rng));
+    Eigen::Quaterniond q_a = random_quaternion();
+    Eigen::Quaterniond q_b = random_quaternion();
+    if (trial % 3 == 1) {  // off the unit sphere
+      q_a.coeffs() *= 1.3;
+      q_b.coeffs() *= 0.8;
+    }
+    const double* parameters[4] = {p_a.data(), q_a.coeffs().data(), p_b.data(),
+                                   q_b.coeffs().data()};
+    std::unique_ptr<ceres::CostFunction> automatic(Edge3dResidual::Create(z, information));
+    const Edge3dCostFunction written(z, information);
+    double r_auto[6], r_written[6];
+    double j_auto[4][24], j_written[4][24];
+    double* ja[4] = {j_auto[0], j_auto[1], j_auto[2], j_auto[3]};
+    double* jw[4] = {j_written[0], j_written[1], j_written[2], j_written[3]};
+    ASSERT_TRUE(automatic->Evaluate(parameters, r_auto, ja));
+    ASSERT_TRUE(written.Evaluate(parameters, r_written, jw));
+    double scale = 1.0;
+    for (double v : r_auto) scale = std::max(scale, std::abs(v));
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(r_written[k], r_auto[k], 1e-12 * scale) << trial;
+    const int sizes[4] = {3, 4, 3, 4};
+    for (int b = 0; b < 4; ++b) {
+      double jscale = 1.0;
+      for (int k = 0; k < 6 * sizes[b]; ++k) jscale = std::max(jscale, std::abs(j_auto[b][k]));
+      for (int k = 0; k < 6 * sizes[b]; ++k) {
+        EXPECT_NEAR(j_written[b][k], j_auto[b][k], 1e-12 * jscale)
+            << "trial " << trial << " block " << b << " entry " << k;
+      }
+    }
+    // Residuals only, and a Jacobian asked for some blocks alone.
+    double r_only[6];
+    ASSERT_TRUE(written.Evaluate(parameters, r_only, nullptr));
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(r_only[k], r_written[k]);
+    double j_one[24];
+    double* some[4] = {nullptr, nullptr, nullptr, j_one};
+    ASSERT_TRUE(written.Evaluate(parameters, r_only, some));
+    for (int k = 0; k < 24; ++k) EXPECT_EQ(j_one[k], j_written[3][k]);
+    const Eigen::Quaterniond delta = z.q * (q_a.conjugate() * q_b).conjugate();
+    (delta.w() < 0.0 ? flipped : unflipped) += 1;
+  }
+  // Both branches of the sign were exercised.
+  EXPECT_GT(flipped, 20);
+  EXPECT_GT(unflipped, 20);
+}
+
+// The problem builder uses the written-out edge: its Jacobian, as Ceres
+// evaluates it through the manifolds, is the automatic one's.
+TEST(PoseGraphProblem, Uses3dEdgesWithTheAutomaticJacobian) {
+  SyntheticGraphOptions options;
+  options.dimension = 3;
+  options.num_poses = 60;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  std::string error;
+  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kCauchy,
+                                     RobustEdges::kLoopClosures, &error);
+  ASSERT_NE(pg, nullptr) << error;
+  ASSERT_EQ(pg->residual_blocks().size(), graph.edges.size());
+  ceres::Problem* problem = pg->problem();
+  // Ceres' evaluation (manifolds applied) against the same problem built
+  // with the automatic edge, block by block.
+  ceres::Problem automatic;
+  std::vector<ceres::ResidualBlockId> automatic_blocks;
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    const ceres::ResidualBlockId id = pg->residual_blocks()[e];
+    EXPECT_NE(dynamic_cast<const Edge3dCostFunction*>(problem->GetCostFunctionForResidualBlock(id)),
+              nullptr)
+        << "edge " << e;
+    std::vector<double*> blocks;
+    problem->GetParameterBlocksForResidualBlock(id, &blocks);
+    for (double* b : blocks) {
+      if (automatic.HasParameterBlock(b)) continue;
+      const int size = problem->ParameterBlockSize(b);
+      automatic.AddParameterBlock(b, size,
+                                  size == 4 ? new ceres::EigenQuaternionManifold : nullptr);
+      if (problem->IsParameterBlockConstant(b)) automatic.SetParameterBlockConstant(b);
+    }
+    automatic_blocks.push_back(automatic.AddResidualBlock(
+        Edge3dResidual::Create(graph.edges[e].measurement3d, graph.edges[e].information), nullptr,
+        blocks));
+  }
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.residual_blocks = pg->residual_blocks();
+  evaluate.apply_loss_function = false;
+  std::vector<double> r_written, r_automatic;
+  ceres::CRSMatrix j_written, j_automatic;
+  // At the graph's vertices (the truth; the measurements are noisy, so the
+  // residuals are not zero).
+  ASSERT_TRUE(problem->Evaluate(evaluate, nullptr, &r_written, nullptr, &j_written));
+  evaluate.residual_blocks = automatic_blocks;
+  ASSERT_TRUE(automatic.Evaluate(evaluate, nullptr, &r_automatic, nullptr, &j_automatic));
+  ASSERT_EQ(r_written.size(), r_automatic.size());
+  for (size_t k = 0; k < r_written.size(); ++k) EXPECT_NEAR(r_written[k], r_automatic[k], 1e-10);
+  ASSERT_EQ(j_written.values.size(), j_automatic.values.size());
+  EXPECT_EQ(j_written.cols, j_automatic.cols);
+  for (size_t k = 0; k < j_written.values.size(); ++k) {
+    EXPECT_NEAR(j_written.values[k], j_automatic.values[k], 1e-9) << "entry " << k;
+  }
 }
 
 TEST(AngleManifold, PlusNormalisesAndMinusTakesTheShortestTurn) {

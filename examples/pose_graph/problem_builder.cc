@@ -133,7 +133,7 @@ std::unique_ptr<PoseGraphProblem> PoseGraphProblem::Create(const PoseGraph& grap
     const bool robust = robust_edges == RobustEdges::kAll || !e.is_odometry;
     ceres::CostFunction* cost =
         d == 2 ? Edge2dResidual::Create(e.measurement2d, e.information)
-               : Edge3dResidual::Create(e.measurement3d, e.information);
+               : new Edge3dCostFunction(e.measurement3d, e.information);
     ceres::LossFunction* loss = robust ? MakeLoss(kernel, pg.tau_) : nullptr;
     pg.residual_blocks_.push_back(problem->AddResidualBlock(
         cost, loss, pg.position(e.from), pg.orientation(e.from), pg.position(e.to),
