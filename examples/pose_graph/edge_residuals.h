@@ -73,6 +73,9 @@ class Edge2dResidual {
 // the rotation part being the rotation vector of the discrepancy to first
 // order (radians). Δq ⊗ … and its negative are the same rotation; the one
 // with w ≥ 0 is used, so that a small discrepancy always gives a small error.
+// The problem builder uses Edge3dCostFunction below (the same residual with
+// its Jacobian written out); this automatic form is its reference in the
+// tests.
 class Edge3dResidual {
  public:
   Edge3dResidual(const Pose3d& measurement, const Eigen::Matrix<double, 6, 6>& information)
