@@ -32,6 +32,8 @@ import statistics
 import subprocess
 import sys
 
+from pose_graph_benchmark import blas_threads_env
+
 RUNS = ([("synthetic_2d", p, m, (1, 2, 3)) for p, m in
          ((0.5, "plausible"), (0.7, "plausible"), (0.9, "plausible"), (0.5, "uniform"))] +
         [("synthetic_3d", 0.7, "plausible", (1, 2, 3)), ("FR079", 0.3, "uniform", (1, 2, 3)),
@@ -51,8 +53,7 @@ def solver(build):
 
 
 def run(cmd, lib_dir=""):
-    env = dict(os.environ)
-    env.setdefault("OPENBLAS_NUM_THREADS", "1")  # the runs' one thread
+    env = blas_threads_env(1)  # the runs' one thread
     if lib_dir:
         env["LD_LIBRARY_PATH"] = lib_dir
     out = subprocess.run(cmd, capture_output=True, text=True, env=env).stdout

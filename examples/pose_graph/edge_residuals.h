@@ -117,8 +117,8 @@ class Edge3dResidual {
 // Edge3dResidual with its Jacobians written out: the same residual, and the
 // derivatives of the same expressions (Eigen's quaternion product and
 // rotation of a vector, taken as they are computed, so also off the unit
-// sphere) with respect to the 14 ambient coordinates. Ceres then applies
-// EigenQuaternionManifold's PlusJacobian as it does to the automatic ones.
+// sphere) with respect to the 14 ambient coordinates. The quaternion
+// manifold's PlusJacobian is applied afterwards, as to the automatic ones.
 // Why: a profile of ASKER on a 400-pose 3-D graph put about 30 % of its time
 // in the automatic differentiation of this residual (Jets of 14 partials);
 // docs/POSE_GRAPH.md, "The 3-D edge's Jacobian".
@@ -142,7 +142,7 @@ class Edge3dCostFunction final : public ceres::SizedCostFunction<6, 3, 4, 3, 4> 
     const Vec3 d = p_b - p_a;
     const Vec3 p_ab = q_a_conjugate * d;
     const Quat zb = measurement_.q * q_b.conjugate();
-    Quat delta = zb * q_a;
+    const Quat delta = zb * q_a;
     const double sign = delta.w() < 0.0 ? -1.0 : 1.0;
     Eigen::Matrix<double, 6, 1> e;
     e.head<3>() = p_ab - measurement_.p;
@@ -152,7 +152,8 @@ class Edge3dCostFunction final : public ceres::SizedCostFunction<6, 3, 4, 3, 4> 
     if (jacobians == nullptr) return true;
 
     // Eigen rotates v by (u, w) as v + 2w (u × v) + 2 u × (u × v): linear in
-    // v with the matrix M below; its derivatives in u and w follow from
+    // v with the matrix `rotation` below (a rotation on the unit sphere
+    // only); its derivatives in u and w follow from
     // u × (u × v) = u (u·v) − v (u·u).
     const Vec3 u = q_a_conjugate.vec();
     const double w = q_a_conjugate.w();
