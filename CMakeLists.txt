@@ -56,6 +56,7 @@ add_library(ceres_asker
   ceres_asker/internal/normal_equations_implicit_product.cc
   ceres_asker/internal/normal_equations_solver.cc
   ceres_asker/internal/normal_equations_structure.cc
+  ceres_asker/internal/normal_equations_subset.cc
   ceres_asker/internal/options.cc
   ceres_asker/internal/preconditioner_check.cc
   ceres_asker/internal/problem_data.cc

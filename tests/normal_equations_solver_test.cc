@@ -827,6 +827,135 @@ TEST(NormalEquationsSolver, ScalarRowsGiveTheGeneralPathsBits) {
   EXPECT_EQ(compared, 12);
 }
 
+// SUBSET (CGNR): M = Σ_{i∈S} Ã_iᵀ Ã_i + D, factored once per step. Solved
+// to round-off, the step is the direct one whatever the subset: none (M is
+// the damping), every other block, every block.
+NormalEquationsSolver::IterativeOptions SubsetToRoundOff(std::vector<int> rows) {
+  NormalEquationsSolver::IterativeOptions o = ToRoundOff(ceres::SUBSET);
+  o.subset_rows = std::move(rows);
+  return o;
+}
+
+std::vector<int> EveryKthBlock(ceres::Problem* problem, int k) {
+  std::vector<int> rows;
+  for (int i = 0; i < problem->NumResidualBlocks(); i += k) rows.push_back(i);
+  return rows;
+}
+
+TEST(NormalEquationsSolver, SubsetPreconditionedStepsMatchDenseSolve) {
+  for (int every : {0, 2, 1}) {
+    SCOPED_TRACE("subset: every " + std::to_string(every) + "th block (0: none)");
+    Mixed mx;
+    const auto iterative =
+        SubsetToRoundOff(every == 0 ? std::vector<int>{} : EveryKthBlock(&mx.problem, every));
+    double worst = 1.0;
+    CompareWithDense(&mx.problem, {{"no elimination (CGNR)", false, nullptr, 0}},
+                     "mixed, SUBSET", &worst, &iterative);
+    EXPECT_LT(worst, 1e-6);
+    BaLike<6> ba(false);
+    const auto ba_iterative =
+        SubsetToRoundOff(every == 0 ? std::vector<int>{} : EveryKthBlock(&ba.problem, every));
+    worst = 1.0;
+    CompareWithDense(&ba.problem, {{"no elimination (CGNR)", false, nullptr, 0}},
+                     "bundle adjustment, SUBSET", &worst, &ba_iterative);
+    EXPECT_LT(worst, 1e-6);
+  }
+}
+
+// With every block in the subset M is the damped normal matrix itself:
+// conjugate gradients end after one iteration, on the direct step.
+TEST(NormalEquationsSolver, SubsetOfEveryBlockSolvesInOneIteration) {
+  Mixed mx;
+  ProblemData data(mx.problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  std::mt19937 rng(29);
+  const auto models = RandomModels(static_cast<int>(data.residual_blocks().size()), &rng);
+  const DenseSystem sys = AssembleDense(&mx.problem, data, models);
+  NormalEquationsSolver::IterativeOptions o = SubsetToRoundOff(EveryKthBlock(&mx.problem, 1));
+  o.r_tolerance = 1e-9;
+  NormalEquationsSolver solver(data, false, nullptr, &o);
+  ASSERT_TRUE(solver.ok()) << solver.error();
+  const NativeStep step = SolveNative(&solver, data, models, 1e-3, 1e-2);
+  ASSERT_TRUE(step.ok) << step.message;
+  EXPECT_EQ(solver.last_linear_solver_iterations(), 1);
+  const Eigen::VectorXd expected = DenseStep(sys, 1e-3, 1e-2);
+  EXPECT_LT((step.delta - expected).norm(), 1e-9 * expected.norm());
+}
+
+// A chain of 2-d points tied by "odometry" (x_{k+1} − x_k) and a few long
+// "loop closures": preconditioned by the chain, conjugate gradients need
+// about one iteration per loop closure; by the block diagonal (JACOBI),
+// about as many as the chain is long. (What the SUBSET preconditioner is
+// for: docs/POSE_GRAPH.md, "Linear solver for large graphs".)
+struct DifferenceResidual {
+  DifferenceResidual(double dx, double dy) : dx(dx), dy(dy) {}
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    r[0] = b[0] - a[0] - dx;
+    r[1] = b[1] - a[1] - dy;
+    return true;
+  }
+  double dx, dy;
+};
+
+TEST(NormalEquationsSolver, SubsetOnAChainNeedsFewerIterationsThanJacobi) {
+  constexpr int kPoints = 300;
+  std::vector<double> xy(2 * kPoints, 0.0);
+  ceres::Problem problem;
+  std::vector<int> chain;
+  std::mt19937 rng(31);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int k = 0; k + 1 < kPoints; ++k) {
+    chain.push_back(problem.NumResidualBlocks());
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<DifferenceResidual, 2, 2, 2>(
+            new DifferenceResidual(1.0 + noise(rng), noise(rng))),
+        nullptr, &xy[2 * k], &xy[2 * k + 2]);
+  }
+  for (int k = 0; k + 100 < kPoints; k += 25) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<DifferenceResidual, 2, 2, 2>(
+            new DifferenceResidual(100.0 + noise(rng), noise(rng))),
+        nullptr, &xy[2 * k], &xy[2 * k + 200]);
+  }
+  problem.SetParameterBlockConstant(&xy[0]);
+  ProblemData data(problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  std::vector<BlockModel> models(data.residual_blocks().size());  // α = ε = 1, β = 0
+  const DenseSystem sys = AssembleDense(&problem, data, models);
+  const Eigen::VectorXd expected = DenseStep(sys, 1e-6, 0.0);
+  int iterations[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    NormalEquationsSolver::IterativeOptions o =
+        k == 0 ? ToRoundOff(ceres::JACOBI) : SubsetToRoundOff(chain);
+    o.r_tolerance = 1e-10;
+    NormalEquationsSolver solver(data, false, nullptr, &o);
+    ASSERT_TRUE(solver.ok()) << solver.error();
+    const NativeStep step = SolveNative(&solver, data, models, 1e-6, 0.0);
+    ASSERT_TRUE(step.ok) << step.message;
+    EXPECT_LT((step.delta - expected).norm(), 1e-6 * expected.norm()) << k;
+    iterations[k] = solver.last_linear_solver_iterations();
+  }
+  // 8 loop closures: SUBSET's M⁻¹S is the identity plus a rank-16 term.
+  EXPECT_LE(iterations[1], 17 + 1);
+  EXPECT_GT(iterations[0], 4 * iterations[1]);
+}
+
+// SUBSET is CGNR's: with eliminated blocks (ITERATIVE_SCHUR) the solver
+// says so instead of preconditioning a system it was not built for.
+TEST(NormalEquationsSolver, SubsetWithEliminatedBlocksIsRefused) {
+  BaLike<6> ba(false);
+  ProblemData data(ba.problem, 1);
+  std::string error;
+  ASSERT_TRUE(data.Linearize(&error)) << error;
+  const auto o = SubsetToRoundOff(EveryKthBlock(&ba.problem, 2));
+  NormalEquationsSolver solver(data, true, nullptr, &o);
+  EXPECT_FALSE(solver.ok());
+  EXPECT_NE(solver.error().find("SUBSET"), std::string::npos) << solver.error();
+}
+
 // The preconditioner matters: with SCHUR_JACOBI on bundle adjustment the
 // same accuracy takes fewer iterations than without one.
 TEST(NormalEquationsSolver, SchurJacobiNeedsFewerIterationsThanIdentity) {
@@ -1265,8 +1394,9 @@ struct SceneSetup {
   double eta = 1e-1;
   int max_linear_solver_iterations = 500;
   bool dynamic_sparsity = false;
-  // residual_blocks_for_subset_preconditioner = every residual block.
-  bool subset_of_all_blocks = false;
+  // residual_blocks_for_subset_preconditioner = every subset_stride-th
+  // residual block (0: none named).
+  int subset_stride = 0;
   // Camera 0 and point 0 held constant: no gauge freedom left, so the
   // steps are well conditioned and native and Ceres agree to round-off.
   // With the 7-dof gauge of bundle adjustment and λ down to 1e-8 the Schur
@@ -1339,11 +1469,12 @@ SceneRun RunScene(Method method, StepLinearSolver step_solver, const SceneSetup&
   options.solver_options.eta = setup.eta;
   options.solver_options.max_linear_solver_iterations = setup.max_linear_solver_iterations;
   options.solver_options.dynamic_sparsity = setup.dynamic_sparsity;
-  if (setup.subset_of_all_blocks) {
+  if (setup.subset_stride > 0) {
     std::vector<ceres::ResidualBlockId> ids;
     problem.GetResidualBlocks(&ids);
-    options.solver_options.residual_blocks_for_subset_preconditioner.insert(ids.begin(),
-                                                                            ids.end());
+    for (size_t i = 0; i < ids.size(); i += setup.subset_stride) {
+      options.solver_options.residual_blocks_for_subset_preconditioner.insert(ids[i]);
+    }
   }
   if (setup.points_first_ordering || setup.bad_ordering) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
@@ -1583,6 +1714,16 @@ TEST(NativeStepLinearSolver, FallsBackToCeresWhereItDoesNotApply) {
     s.preconditioner = p;
     EXPECT_EQ(UsedFor(s), StepLinearSolver::kNative) << ceres::PreconditionerTypeToString(p);
   }
+  for (ceres::PreconditionerType p : {ceres::IDENTITY, ceres::JACOBI, ceres::SUBSET}) {
+    SceneSetup s;
+    s.linear_solver = ceres::CGNR;
+    s.points_first_ordering = false;
+    s.preconditioner = p;
+    s.subset_stride = 3;
+    s.eta = 1e-6;  // six CGNR steps at eta = 0.1 do not halve this cost
+    EXPECT_EQ(UsedFor(s), StepLinearSolver::kNative)
+        << "CGNR, " << ceres::PreconditionerTypeToString(p);
+  }
   {
     SceneSetup s;
     s.bound = true;
@@ -1617,11 +1758,11 @@ TEST(NativeStepLinearSolver, AgreesWithCeresStepsForCgnr) {
   EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, 1e-6, 1e-4));
 }
 
-// CGNR with SUBSET (Ceres' path): the user's residual blocks are named in
-// residual_blocks_for_subset_preconditioner and must reach the shadow
-// problem as its own blocks. With every block in the subset the
-// preconditioner is the damped normal matrix itself, CG is exact in one
-// iteration, and the run is the direct solver's.
+// CGNR with SUBSET, on both paths: the user's residual blocks are named in
+// residual_blocks_for_subset_preconditioner and must reach the native
+// solver as its rows, and the shadow problem as its own blocks. With every
+// block in the subset the preconditioner is the damped normal matrix
+// itself, CG is exact in one iteration, and the run is the direct solver's.
 TEST(NativeStepLinearSolver, TheSubsetPreconditionerSeesTheUsersBlocks) {
   SceneSetup direct;
   direct.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -1630,15 +1771,39 @@ TEST(NativeStepLinearSolver, TheSubsetPreconditionerSeesTheUsersBlocks) {
   SceneSetup subset = direct;
   subset.linear_solver = ceres::CGNR;
   subset.preconditioner = ceres::SUBSET;
-  subset.subset_of_all_blocks = true;
+  subset.subset_stride = 1;
   const SceneRun a = RunScene(Method::kAsker, StepLinearSolver::kNative, direct);
-  const SceneRun b = RunScene(Method::kAsker, StepLinearSolver::kNative, subset);
-  EXPECT_EQ(b.summary.step_linear_solver_used, StepLinearSolver::kCeres);
-  ASSERT_NE(b.summary.termination_type, ceres::FAILURE) << b.summary.message;
-  ASSERT_EQ(a.costs.size(), b.costs.size());
-  for (size_t k = 0; k < a.costs.size(); ++k) {
-    EXPECT_NEAR(b.costs[k], a.costs[k], 1e-8 * a.costs[k]) << "iteration " << k;
+  for (StepLinearSolver path : {StepLinearSolver::kNative, StepLinearSolver::kCeres}) {
+    SCOPED_TRACE(path == StepLinearSolver::kNative ? "native" : "ceres");
+    const SceneRun b = RunScene(Method::kAsker, path, subset);
+    EXPECT_EQ(b.summary.step_linear_solver_used, path);
+    ASSERT_NE(b.summary.termination_type, ceres::FAILURE) << b.summary.message;
+    // The preconditioner is the whole matrix: the first CG iteration is
+    // exact, and the native solver's q-rule needs a second to see it
+    // (Ceres' shadow path stops after one).
+    EXPECT_LE(b.summary.num_linear_solver_iterations, 2 * b.summary.num_linear_solves);
+    ASSERT_EQ(a.costs.size(), b.costs.size());
+    for (size_t k = 0; k < a.costs.size(); ++k) {
+      EXPECT_NEAR(b.costs[k], a.costs[k], 1e-8 * a.costs[k]) << "iteration " << k;
+    }
   }
+}
+
+// A proper subset (every other block): the native SUBSET steps are Ceres'
+// to the accuracy a tight eta leaves both.
+TEST(NativeStepLinearSolver, AgreesWithCeresStepsForCgnrWithSubset) {
+  SceneSetup s;
+  s.linear_solver = ceres::CGNR;
+  s.preconditioner = ceres::SUBSET;
+  s.subset_stride = 2;
+  s.points_first_ordering = false;
+  s.eta = 1e-12;
+  s.iterations = 12;
+  s.max_linear_solver_iterations = 2000;
+  EXPECT_TRUE(NativeAgreesWithCeres(Method::kAsker, s, 1e-6, 1e-4));
+  EXPECT_EQ(RunScene(Method::kAsker, StepLinearSolver::kNative, s)
+                .summary.step_linear_solver_used,
+            StepLinearSolver::kNative);
 }
 
 // With Ceres' default eta (0.1) the steps are inexact, and the filter must

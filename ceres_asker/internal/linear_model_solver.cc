@@ -27,7 +27,8 @@ bool NativeApplies(const ceres::Solver::Options& options) {
              options.preconditioner_type == ceres::SCHUR_JACOBI;
     case ceres::CGNR:
       return options.preconditioner_type == ceres::IDENTITY ||
-             options.preconditioner_type == ceres::JACOBI;
+             options.preconditioner_type == ceres::JACOBI ||
+             options.preconditioner_type == ceres::SUBSET;
     default:
       return false;
   }
@@ -43,7 +44,7 @@ std::unique_ptr<LinearModelSolver> CreateLinearModelSolver(
   if (native && !step->explicit_scales() && NativeApplies(solver_options)) {
     std::string error;
     std::unique_ptr<LinearModelSolver> solver =
-        CreateNativeLinearModelSolver(step, solver_options, &error);
+        CreateNativeLinearModelSolver(step, problem, solver_options, &error);
     if (solver != nullptr) return solver;
     // Ceres reports what is wrong with the structure when it solves.
     VLOG(1) << "native step solver not used: " << error;

@@ -91,8 +91,8 @@ std::unique_ptr<LinearModelSolver> CreateLinearModelSolver(
 // The two ways (one file each), for the factory. The native one returns
 // null (and says why in *error) if the structure does not suit it.
 std::unique_ptr<LinearModelSolver> CreateNativeLinearModelSolver(
-    StepSolver* step, const ceres::Solver::Options& solver_options,
-    std::string* error);
+    StepSolver* step, const ceres::Problem& problem,
+    const ceres::Solver::Options& solver_options, std::string* error);
 std::unique_ptr<LinearModelSolver> CreateShadowLinearModelSolver(
     StepSolver* step, const ceres::Problem& problem,
     const ceres::Solver::Options& solver_options);

@@ -46,8 +46,9 @@ Minimizer::Minimizer(const Options& options, ceres::Problem* problem,
         "solver, and this problem's steps are solved by Ceres' linear solvers "
         "(Summary::step_linear_solver_used; the native one takes "
         "SPARSE_SCHUR, DENSE_SCHUR, SPARSE_NORMAL_CHOLESKY, "
-        "DENSE_NORMAL_CHOLESKY, ITERATIVE_SCHUR and CGNR with its "
-        "preconditioners, and no SUBSET preconditioner).";
+        "DENSE_NORMAL_CHOLESKY, ITERATIVE_SCHUR with IDENTITY, JACOBI or "
+        "SCHUR_JACOBI, and CGNR with IDENTITY, JACOBI or SUBSET, without "
+        "dynamic_sparsity).";
   }
   summary_->iterations.reserve(options.max_num_iterations + 1);
   final_scales_.assign(data_.num_robust(), 0.0);

@@ -567,6 +567,10 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
       }
     }
     damping_scales_set_ = scale_damping_;
+    if (subset_solver_ != nullptr && !FactorSubset(message)) {
+      last_iterations_ = 0;
+      return false;
+    }
     const bool solved = reduced_solver_->Solve(message);
     last_iterations_ = reduced_solver_->num_iterations();
     if (!solved) return false;
@@ -587,6 +591,11 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
   });
   return true;
 }
+
+// The SUBSET preconditioner's assembly (normal_equations_subset.cc) uses
+// the general model Jacobian.
+template int NormalEquationsSolver::ModelJacobian<0>(int, const BlockModel&,
+                                                     ThreadScratch*) const;
 
 }  // namespace internal
 }  // namespace ceres_asker

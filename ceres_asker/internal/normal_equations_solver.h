@@ -28,6 +28,7 @@
 // ordering, the reduced pattern, the sizing), normal_equations_solver.cc
 // (a step: model, elimination, assembly, back-substitution),
 // normal_equations_implicit_product.cc (S x for conjugate gradients);
+// normal_equations_subset.cc (the SUBSET preconditioner);
 // reduced_system_cholmod.cc and reduced_system_conjugate_gradients.cc (the
 // two ReducedSystemSolvers).
 //
@@ -55,9 +56,15 @@ class NormalEquationsSolver {
  public:
   // The inexact step (see above), with the meaning of the same fields of
   // ceres::Solver::Options. preconditioner: IDENTITY, JACOBI or
-  // SCHUR_JACOBI (with nothing eliminated the last two are the same).
+  // SCHUR_JACOBI (with nothing eliminated the last two are the same), or,
+  // with nothing eliminated (CGNR), SUBSET: the damped normal matrix of the
+  // residual blocks subset_rows alone, Σ_{i∈subset} Ã_iᵀ Ã_i + D, factored
+  // by CHOLMOD once per step (normal_equations_subset.cc), as Ceres' CGNR
+  // uses residual_blocks_for_subset_preconditioner.
   struct IterativeOptions {
     ceres::PreconditionerType preconditioner = ceres::SCHUR_JACOBI;
+    // SUBSET's residual blocks (ProblemData indices); the others ignore it.
+    std::vector<int> subset_rows;
     double eta = 1e-1;
     int min_num_iterations = 0;
     int max_num_iterations = 500;
@@ -163,6 +170,13 @@ class NormalEquationsSolver {
   void BackSubstitute(int e, double* tangent_delta, ThreadScratch* scratch) const;
   // Where block (a, b), a ≤ b, starts in block column b.
   int PairOffset(int a, int b) const;
+
+  // The SUBSET preconditioner (normal_equations_subset.cc): its block
+  // pattern and CHOLMOD solver (in the constructor), the assembly of its
+  // matrix from the subset's rows and the damping, and y = M⁻¹ x.
+  void BuildSubsetStructure();
+  bool FactorSubset(std::string* message);
+  void ApplySubset(const double* x, double* y);
 
   // The implicit product of the iterative path
   // (normal_equations_implicit_product.cc), which the conjugate-gradient
@@ -284,6 +298,13 @@ class NormalEquationsSolver {
   int product_threads_ = 1;
   std::vector<ProductRow> product_rows_;  // empty: the general path
   int last_iterations_ = 0;
+  // SUBSET: the subset's free rows, the upper block pattern of their
+  // normal matrix (every diagonal block included; the same layout as the
+  // direct path's), and where its diagonal entries are.
+  std::vector<int> subset_rows_;
+  std::vector<int> subset_block_col_start_, subset_block_rows_, subset_block_row_offset_;
+  std::vector<int> subset_colptr_;
+  std::unique_ptr<FactoredReducedSystem> subset_solver_;
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;
   // Null when nothing is reduced. Declared last: its conjugate-gradient
   // version calls ApplyReduced, which reads the members above.

@@ -325,6 +325,13 @@ void NormalEquationsSolver::BuildStructure(
       };
       options.pool = data_.pool();
       options.num_threads = num_threads_;
+      if (iterative_options_.preconditioner == ceres::SUBSET) {
+        BuildSubsetStructure();
+        if (!ok()) return;
+        options.apply_preconditioner = [this](const double* x, double* y) {
+          ApplySubset(x, y);
+        };
+      }
     }
     reduced_solver_ = CreateReducedSystemSolver(
         structure, iterative_ ? &options : nullptr, num_threads_, &error_);

@@ -37,7 +37,7 @@ namespace ceres_asker {
 namespace internal {
 namespace {
 
-class CholmodReducedSolver : public ReducedSystemSolver {
+class CholmodReducedSolver : public FactoredReducedSystem {
  public:
   CholmodReducedSolver(const ReducedSystemStructure& structure, int num_threads)
       : size_(structure.num_scalars()), num_threads_(std::max(1, num_threads)) {
@@ -71,7 +71,8 @@ class CholmodReducedSolver : public ReducedSystemSolver {
 
   double* values() override { return static_cast<double*>(matrix_->x); }
   double* rhs() override { return static_cast<double*>(rhs_->x); }
-  bool Solve(std::string* message) override;
+  bool Factor(std::string* message) override;
+  bool SolveFactored(std::string* message) override;
   const double* solution() const override {
     return permuted_ != nullptr ? solution_values_.data()
                                 : static_cast<const double*>(solution_->x);
@@ -100,6 +101,8 @@ class CholmodReducedSolver : public ReducedSystemSolver {
   cholmod_dense* work_y_ = nullptr;
   cholmod_dense* work_e_ = nullptr;
   int num_iterations_ = 0;
+  // Whether factor_ holds the numeric factor of the values last assembled.
+  bool factored_ = false;
 
   // PAPᵀ (null: CHOLMOD permutes matrix_ itself in every factorisation),
   // which of matrix_'s values its value k is (source_[k]), and the order:
@@ -290,19 +293,15 @@ void WithThreadLimit(int limit, const Call& call) {
   call();
 }
 
-bool CholmodReducedSolver::Solve(std::string* message) {
+bool CholmodReducedSolver::Factor(std::string* message) {
   cholmod_common* cc = &common_;
   cholmod_sparse* matrix = matrix_;
-  cholmod_dense* rhs = rhs_;
+  factored_ = false;
   if (permuted_ != nullptr) {
     const double* from = static_cast<const double*>(matrix_->x);
     double* to = static_cast<double*>(permuted_->x);
     for (size_t k = 0; k < source_.size(); ++k) to[k] = from[source_[k]];
-    const double* b = static_cast<const double*>(rhs_->x);
-    double* pb = static_cast<double*>(permuted_rhs_->x);
-    for (int k = 0; k < size_; ++k) pb[k] = b[perm_[k]];
     matrix = permuted_;
-    rhs = permuted_rhs_;
   }
   WithThreadLimit(num_threads_, [&] { cholmod_factorize(matrix, factor_, cc); });
   cholmod_factor* L = factor_;
@@ -326,8 +325,30 @@ bool CholmodReducedSolver::Solve(std::string* message) {
     }
     return false;
   }
-  if (cc->status != CHOLMOD_OK ||
-      !cholmod_solve2(CHOLMOD_A, factor_, rhs, nullptr, &solution_, nullptr,
+  if (cc->status != CHOLMOD_OK) {
+    if (message != nullptr) {
+      *message = "CHOLMOD failed with status " + std::to_string(cc->status);
+    }
+    return false;
+  }
+  factored_ = true;
+  return true;
+}
+
+bool CholmodReducedSolver::SolveFactored(std::string* message) {
+  if (!factored_) {
+    if (message != nullptr) *message = "CHOLMOD: no factorisation to solve with";
+    return false;
+  }
+  cholmod_common* cc = &common_;
+  cholmod_dense* rhs = rhs_;
+  if (permuted_ != nullptr) {
+    const double* b = static_cast<const double*>(rhs_->x);
+    double* pb = static_cast<double*>(permuted_rhs_->x);
+    for (int k = 0; k < size_; ++k) pb[k] = b[perm_[k]];
+    rhs = permuted_rhs_;
+  }
+  if (!cholmod_solve2(CHOLMOD_A, factor_, rhs, nullptr, &solution_, nullptr,
                       &work_y_, &work_e_, cc)) {
     if (message != nullptr) {
       *message = "CHOLMOD failed with status " + std::to_string(cc->status);
@@ -354,7 +375,7 @@ bool CholmodFactorIsSupernodal(const ReducedSystemSolver& solver) {
   return cholmod != nullptr && cholmod->supernodal();
 }
 
-std::unique_ptr<ReducedSystemSolver> CreateCholmodReducedSolver(
+std::unique_ptr<FactoredReducedSystem> CreateCholmodReducedSolver(
     const ReducedSystemStructure& structure, int num_threads, std::string* error) {
   auto solver = std::make_unique<CholmodReducedSolver>(structure, num_threads);
   if (!solver->Analyse(structure, error)) return nullptr;

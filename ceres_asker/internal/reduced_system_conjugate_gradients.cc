@@ -5,7 +5,8 @@
 // (normal_equations_implicit_product.cc) as Ceres' ImplicitSchurComplement
 // does. Only the diagonal blocks of S are assembled: inverted in place they
 // are the preconditioner (SCHUR_JACOBI with their Schur correction, JACOBI
-// without; which one is the assembly's business).
+// without; which one is the assembly's business). SUBSET's preconditioner
+// is the caller's (normal_equations_subset.cc).
 #include <algorithm>
 #include <sstream>
 #include <vector>
@@ -94,14 +95,16 @@ bool ConjugateGradientsReducedSolver::InvertDiagonalBlocks(
 }
 
 bool ConjugateGradientsReducedSolver::Solve(std::string* message) {
-  const bool preconditioned = options_.preconditioner != ceres::IDENTITY;
-  if (preconditioned && !InvertDiagonalBlocks(message)) {
+  const bool subset = options_.preconditioner == ceres::SUBSET;
+  const bool block_diagonal = !subset && options_.preconditioner != ceres::IDENTITY;
+  if (block_diagonal && !InvertDiagonalBlocks(message)) {
     num_iterations_ = 0;
     return false;
   }
   const ConjugateGradientsTermination termination = cg_.Solve(
       options_.conjugate_gradients, options_.apply_reduced,
-      preconditioned ? apply_preconditioner_ : no_preconditioner_,
+      subset ? options_.apply_preconditioner
+             : (block_diagonal ? apply_preconditioner_ : no_preconditioner_),
       rhs_.data(), solution_.data());
   num_iterations_ = cg_.num_iterations();
   if (termination == ConjugateGradientsTermination::kFailure) {

@@ -73,15 +73,32 @@ class ReducedSystemSolver {
   virtual int num_iterations() const = 0;
 };
 
+// A direct solver whose factorisation can be reused: Factor() factors the
+// assembled matrix, SolveFactored() solves for whatever rhs() holds then
+// (into solution()), as often as asked; Solve() is the two in turn. The
+// SUBSET preconditioner applies its factor once per conjugate-gradient
+// iteration this way.
+class FactoredReducedSystem : public ReducedSystemSolver {
+ public:
+  virtual bool Factor(std::string* message) = 0;
+  virtual bool SolveFactored(std::string* message) = 0;
+  bool Solve(std::string* message) override {
+    return Factor(message) && SolveFactored(message);
+  }
+};
+
 // What the conjugate-gradient solver needs beyond the structure.
 struct IterativeReducedSolverOptions {
   // IDENTITY, or JACOBI / SCHUR_JACOBI: the assembled diagonal blocks are
   // inverted and applied (with or without their Schur correction is the
-  // assembly's business).
+  // assembly's business); SUBSET: apply_preconditioner, which the caller
+  // has prepared before Solve().
   ceres::PreconditionerType preconditioner = ceres::SCHUR_JACOBI;
   ConjugateGradientsOptions conjugate_gradients;
   // y = S x over the reduced unknowns.
   ConjugateGradients::Product apply_reduced;
+  // y = M⁻¹ x (SUBSET only).
+  ConjugateGradients::Product apply_preconditioner;
   // For the inversion of the preconditioner's blocks (not owned; may be
   // null) and the number of chunks it is split into.
   ThreadPool* pool = nullptr;
@@ -99,7 +116,7 @@ std::unique_ptr<ReducedSystemSolver> CreateReducedSystemSolver(
     std::string* error);
 
 // The two implementations (one file each), for the factory.
-std::unique_ptr<ReducedSystemSolver> CreateCholmodReducedSolver(
+std::unique_ptr<FactoredReducedSystem> CreateCholmodReducedSolver(
     const ReducedSystemStructure& structure, int num_threads, std::string* error);
 std::unique_ptr<ReducedSystemSolver> CreateConjugateGradientsReducedSolver(
     const ReducedSystemStructure& structure,

@@ -3,9 +3,12 @@
 // ProblemData's residuals and Jacobians, one pass over the blocks per step
 // and no second copy of the Jacobian. The trial is projected onto the
 // bounds as Ceres' ParameterBlock::Plus projects it.
+#include <algorithm>
 #include <limits>
 #include <memory>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "ceres_asker/internal/normal_equations_solver.h"
 #include "ceres_asker/internal/linear_model_solver.h"
@@ -79,8 +82,8 @@ StepStatus NativeLinearModelSolver::Solve(double lambda, std::string* message) {
 }
 
 std::unique_ptr<LinearModelSolver> CreateNativeLinearModelSolver(
-    StepSolver* step, const ceres::Solver::Options& options,
-    std::string* error) {
+    StepSolver* step, const ceres::Problem& problem,
+    const ceres::Solver::Options& options, std::string* error) {
   const ceres::LinearSolverType type = options.linear_solver_type;
   const bool eliminate = type == ceres::SPARSE_SCHUR || type == ceres::DENSE_SCHUR ||
                          type == ceres::ITERATIVE_SCHUR;
@@ -90,6 +93,21 @@ std::unique_ptr<LinearModelSolver> CreateNativeLinearModelSolver(
   iterative.min_num_iterations = options.min_linear_solver_iterations;
   iterative.max_num_iterations = options.max_linear_solver_iterations;
   const bool inexact = type == ceres::ITERATIVE_SCHUR || type == ceres::CGNR;
+  if (inexact && options.preconditioner_type == ceres::SUBSET) {
+    // The user names residual blocks; ProblemData keeps GetResidualBlocks'
+    // order, so block i is the user's i-th. Blocks not in the problem are
+    // ignored, as Ceres ignores them.
+    std::vector<ceres::ResidualBlockId> ids;
+    problem.GetResidualBlocks(&ids);
+    std::unordered_map<ceres::ResidualBlockId, int> index_of;
+    index_of.reserve(ids.size());
+    for (int i = 0; i < static_cast<int>(ids.size()); ++i) index_of[ids[i]] = i;
+    for (ceres::ResidualBlockId id : options.residual_blocks_for_subset_preconditioner) {
+      const auto it = index_of.find(id);
+      if (it != index_of.end()) iterative.subset_rows.push_back(it->second);
+    }
+    std::sort(iterative.subset_rows.begin(), iterative.subset_rows.end());
+  }
   auto equations = std::make_unique<NormalEquationsSolver>(
       step->data(), eliminate, options.linear_solver_ordering.get(),
       inexact ? &iterative : nullptr);

@@ -1,0 +1,159 @@
+// NormalEquationsSolver's SUBSET preconditioner (CGNR): M = Σ_{i∈S} Ã_iᵀ Ã_i
+// + D over the residual blocks S the caller names, with the step's own
+// model Jacobians Ã_i and damping D, factored by CHOLMOD once per step and
+// applied as M⁻¹ in every conjugate-gradient iteration. This is what
+// Ceres' CGNR does with residual_blocks_for_subset_preconditioner.
+//
+// Why it is worth a factorisation: in a pose graph the odometry edges form
+// a spanning chain whose normal matrix is block tridiagonal and factors
+// without fill, so M costs O(n) to factor and to apply, and it carries the
+// chain's long-wavelength modes (the drift), which a block-diagonal
+// preconditioner does not. The loop closures, outliers included, reach the
+// solve only through the products with Ã, so the time per step does not
+// follow the fill a sparse Cholesky of the whole graph suffers
+// (docs/POSE_GRAPH.md, "Linear solver for large graphs").
+//
+// The pattern and CHOLMOD's symbolic analysis are built once, in the
+// constructor; a step assembles, factors and solves without allocating
+// (CHOLMOD's supernodal factorisation aside, see reduced_system_cholmod.cc).
+#include <algorithm>
+#include <vector>
+
+#include "ceres_asker/internal/normal_equations_scratch.h"
+#include "ceres_asker/internal/normal_equations_solver.h"
+
+namespace ceres_asker {
+namespace internal {
+namespace {
+
+// Where block row a starts in block column b of a CSR-by-column block
+// pattern (a must be present).
+int BlockRowOffset(const std::vector<int>& col_start, const std::vector<int>& rows,
+                   const std::vector<int>& row_offset, int a, int b) {
+  const int* first = rows.data() + col_start[b];
+  const int* last = rows.data() + col_start[b + 1];
+  return row_offset[std::lower_bound(first, last, a) - rows.data()];
+}
+
+}  // namespace
+
+void NormalEquationsSolver::BuildSubsetStructure() {
+  if (!e_size_.empty()) {
+    error_ = "the SUBSET preconditioner takes CGNR (no eliminated parameter blocks)";
+    return;
+  }
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+  const int num_blocks = static_cast<int>(blocks.size());
+  const int num_f = static_cast<int>(f_param_.size());
+  // The subset's rows that reach a reduced block, in increasing order
+  // (duplicates named twice count once).
+  std::vector<char> in_subset(num_blocks, 0);
+  for (int i : iterative_options_.subset_rows) {
+    if (i >= 0 && i < num_blocks) in_subset[i] = 1;
+  }
+  subset_rows_.clear();
+  for (int i : free_rows_) {
+    if (in_subset[i]) subset_rows_.push_back(i);
+  }
+  std::vector<std::vector<int>> column_rows(num_f);
+  for (int f = 0; f < num_f; ++f) column_rows[f].push_back(f);
+  for (int i : subset_rows_) {
+    const ResidualBlock& b = blocks[i];
+    for (int x : b.parameter_blocks) {
+      if (role_[x] != kReduced) continue;
+      for (int y : b.parameter_blocks) {
+        if (role_[y] != kReduced || index_[x] >= index_[y]) continue;
+        std::vector<int>& rows = column_rows[index_[y]];
+        const auto it = std::lower_bound(rows.begin(), rows.end(), index_[x]);
+        if (it == rows.end() || *it != index_[x]) rows.insert(it, index_[x]);
+      }
+    }
+  }
+  subset_block_col_start_.assign(num_f + 1, 0);
+  subset_colptr_.assign(reduced_size_ + 1, 0);
+  for (int b = 0; b < num_f; ++b) {
+    int height = 0;
+    for (int a : column_rows[b]) {
+      subset_block_rows_.push_back(a);
+      subset_block_row_offset_.push_back(height);
+      height += f_size_[a];
+    }
+    subset_block_col_start_[b + 1] = static_cast<int>(subset_block_rows_.size());
+    for (int c = 0; c < f_size_[b]; ++c) subset_colptr_[f_offset_[b] + c + 1] = height;
+  }
+  for (int c = 0; c < reduced_size_; ++c) subset_colptr_[c + 1] += subset_colptr_[c];
+  if (reduced_size_ == 0) return;
+  const ReducedSystemStructure structure{f_param_,       f_offset_,
+                                         f_size_,        subset_colptr_,
+                                         subset_block_col_start_, subset_block_rows_};
+  subset_solver_ = CreateCholmodReducedSolver(structure, num_threads_, &error_);
+}
+
+bool NormalEquationsSolver::FactorSubset(std::string* message) {
+  double* values = subset_solver_->values();
+  std::fill(values, values + subset_colptr_[reduced_size_], 0.0);
+  // One pass over the subset's rows with thread 0's scratch (the step's
+  // parallel passes are done): the odometry of a pose graph is one row per
+  // pose, a small part of a step's work.
+  ThreadScratch* s = scratch_[0].get();
+  const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
+  for (int i : subset_rows_) {
+    ModelJacobian<0>(i, (*models_)[i], s);
+    const ResidualBlock& b = blocks[i];
+    const int columns = s->columns;
+    const double* a = s->a.data();
+    const int p = b.num_residuals;
+    const int num_slots = static_cast<int>(b.parameter_blocks.size());
+    for (int x = 0; x < num_slots; ++x) {
+      if (role_[b.parameter_blocks[x]] != kReduced) continue;
+      for (int y = 0; y < num_slots; ++y) {
+        if (role_[b.parameter_blocks[y]] != kReduced) continue;
+        const int fr = index_[b.parameter_blocks[x]];
+        const int fc = index_[b.parameter_blocks[y]];
+        if (fr > fc) continue;  // the upper triangle: block (fr ≤ fc)
+        const int offset = BlockRowOffset(subset_block_col_start_, subset_block_rows_,
+                                          subset_block_row_offset_, fr, fc);
+        const int row0 = s->slot_column[x], col0 = s->slot_column[y];
+        for (int c = 0; c < f_size_[fc]; ++c) {
+          double* column = values + subset_colptr_[f_offset_[fc] + c] + offset;
+          for (int r = 0; r < f_size_[fr]; ++r) {
+            double v = 0.0;
+            for (int row = 0; row < p; ++row) {
+              v += a[row * columns + row0 + r] * a[row * columns + col0 + c];
+            }
+            column[r] += v;
+          }
+        }
+      }
+    }
+  }
+  // The step's damping D on the diagonal: the diagonal block is the last
+  // of its column.
+  for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
+    for (int c = 0; c < f_size_[b]; ++c) {
+      const int k = f_offset_[b] + c;
+      values[subset_colptr_[k + 1] - f_size_[b] + c] += damping_[k];
+    }
+  }
+  std::string error;
+  if (!subset_solver_->Factor(&error)) {
+    if (message != nullptr) *message = "the SUBSET preconditioner: " + error;
+    return false;
+  }
+  return true;
+}
+
+void NormalEquationsSolver::ApplySubset(const double* x, double* y) {
+  std::copy(x, x + reduced_size_, subset_solver_->rhs());
+  if (!subset_solver_->SolveFactored(nullptr)) {
+    // Not expected after a successful Factor(); the identity keeps the
+    // iteration a (slower) conjugate-gradient one.
+    std::copy(x, x + reduced_size_, y);
+    return;
+  }
+  const double* z = subset_solver_->solution();
+  std::copy(z, z + reduced_size_, y);
+}
+
+}  // namespace internal
+}  // namespace ceres_asker
