@@ -9,7 +9,9 @@
 // c_i = (2β_i − β_i²)/‖r_i‖²: so one product needs, per residual block, the
 // raw J_F P_F x, one dot product with r_i and the transposed products, and
 // per eliminated block its stored (Ãᵀ_E Ã_E + D_E)⁻¹ (the back-substitution
-// needs it too). Neither Ã nor the reduced matrix is ever formed.
+// needs it too). The reduced matrix is never formed. The rows without an
+// eliminated block (all of them in CGNR) keep their Ã from the step's
+// accumulation pass instead, and their product is Ãᵀ (Ã x).
 #include <algorithm>
 
 #include "ceres_asker/internal/normal_equations_scratch.h"
@@ -56,7 +58,7 @@ void NormalEquationsSolver::ApplyReduced(const double* x, double* y) {
   }
   ParallelFor(data_.pool(), num_e + num_free, product_threads_, [&](int c, int k) {
     ThreadScratch* s = scratch_[c].get();
-    if (k >= num_e) return ApplyFree(free_rows_[k - num_e], x, s);
+    if (k >= num_e) return ApplyFree(k - num_e, x, s);
     if (!product_rows_.empty()) {
       return kernel_ == Kernel::k2x3x6 ? ApplyEliminatedRows<6>(k, x, s)
                                        : ApplyEliminatedRows<9>(k, x, s);
@@ -242,16 +244,50 @@ void NormalEquationsSolver::ApplyEliminatedRows(int e, const double* x,
   }
 }
 
-void NormalEquationsSolver::ApplyFree(int i, const double* x,
+namespace {
+
+// product += Ãᵀ (Ã x) for one row: Ã p × columns (row-major), column c
+// at coordinate index[c] of x and of the product. kP, kC: sizes known at
+// compile time (0: read at run time), for the pose graphs' edges, whose
+// loops are otherwise too short to pay for their overhead.
+template <int kP, int kC>
+void RowNormalProduct(const double* __restrict a, int runtime_p, int runtime_columns,
+                      const int* __restrict index, const double* __restrict x,
+                      double* __restrict xg, double* __restrict tg,
+                      double* __restrict product) {
+  const int p = kP > 0 ? kP : runtime_p;
+  const int columns = kC > 0 ? kC : runtime_columns;
+  for (int c = 0; c < columns; ++c) {
+    xg[c] = x[index[c]];
+    tg[c] = 0.0;
+  }
+  for (int row = 0; row < p; ++row) {
+    const double* ar = a + row * columns;
+    double q = 0.0;
+    for (int c = 0; c < columns; ++c) q += ar[c] * xg[c];
+    for (int c = 0; c < columns; ++c) tg[c] += ar[c] * q;
+  }
+  for (int c = 0; c < columns; ++c) product[index[c]] += tg[c];
+}
+
+}  // namespace
+
+void NormalEquationsSolver::ApplyFree(int k, const double* x,
                                       ThreadScratch* s) const {
-  const ResidualBlock& b = data_.residual_blocks()[i];
-  const int p = b.num_residuals;
-  double* q = s->row_products.data();
-  double* t = s->step.data();
-  std::fill(q, q + p, 0.0);
-  AddReducedProduct<0>(b, p, x, s->ambient.data(), q);
-  WeighRow(i, q, p, t);
-  AddReducedTransposedProduct<0>(b, p, t, s->ambient.data(), s->product.data());
+  const int p = data_.residual_blocks()[free_rows_[k]].num_residuals;
+  const int columns = free_columns_[k];
+  const double* a = free_jacobians_.data() + free_jacobian_start_[k];
+  const int* index = free_column_index_.data() + free_column_start_[k];
+  double* xg = s->gather.data();
+  double* tg = xg + max_columns_;
+  double* product = s->product.data();
+  if (p == 3 && columns == 6) {  // 2-d edges: (x, y, θ) of two poses
+    RowNormalProduct<3, 6>(a, p, columns, index, x, xg, tg, product);
+  } else if (p == 6 && columns == 12) {  // 3-d edges
+    RowNormalProduct<6, 12>(a, p, columns, index, x, xg, tg, product);
+  } else {
+    RowNormalProduct<0, 0>(a, p, columns, index, x, xg, tg, product);
+  }
 }
 
 }  // namespace internal

@@ -36,6 +36,8 @@ struct NormalEquationsSolver::ThreadScratch {
   // The iterative path: this thread's part of S x, and the rows' J_F x of
   // the current eliminated block.
   std::vector<double> product, row_products;
+  // A free row's x and Ãᵀ Ã x, gathered (2 × the widest row's columns).
+  std::vector<double> gather;
   double gradient_max = 0.0;
   int failed_block = -1;
 };

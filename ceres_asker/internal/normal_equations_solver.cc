@@ -432,6 +432,13 @@ void NormalEquationsSolver::AccumulateScalarRow(int block, const ScalarRow& row,
   }
 }
 
+void NormalEquationsSolver::StoreFreeJacobian(int k, const ThreadScratch& s) {
+  if (free_jacobians_.empty()) return;
+  const double* a = s.a.data();
+  std::copy(a, a + (free_jacobian_start_[k + 1] - free_jacobian_start_[k]),
+            free_jacobians_.data() + free_jacobian_start_[k]);
+}
+
 int NormalEquationsSolver::PairOffset(int a, int b) const {
   if (!pair_table_.empty()) {
     return pair_table_[static_cast<size_t>(b) * (b + 1) / 2 + a];
@@ -503,10 +510,11 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     const int i = free_rows_[k];
     if (scalar_rows && scalar_rows_[k].slot >= 0) {
       AccumulateScalarRow(i, scalar_rows_[k], (*models)[i], s);
-      return;
+    } else {
+      ModelJacobian<0>(i, (*models)[i], s);
+      AccumulateReduced<0, 0>(i, s);
     }
-    ModelJacobian<0>(i, (*models)[i], s);
-    AccumulateReduced<0, 0>(i, s);
+    StoreFreeJacobian(k, *s);
   });
   double gradient_max = 0.0;
   int failed_block = -1;
@@ -591,11 +599,6 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
   });
   return true;
 }
-
-// The SUBSET preconditioner's assembly (normal_equations_subset.cc) uses
-// the general model Jacobian.
-template int NormalEquationsSolver::ModelJacobian<0>(int, const BlockModel&,
-                                                     ThreadScratch*) const;
 
 }  // namespace internal
 }  // namespace ceres_asker

@@ -184,7 +184,10 @@ class NormalEquationsSolver {
   void ApplyReduced(const double* x, double* y);
   template <int kP, int kE, int kF>
   void ApplyEliminated(int e, const double* x, ThreadScratch* s) const;
-  void ApplyFree(int block, const double* x, ThreadScratch* s) const;
+  // Free row k (of free_rows_): Ã_kᵀ Ã_k x from its stored Ã_k.
+  void ApplyFree(int k, const double* x, ThreadScratch* s) const;
+  // Stores free row k's Ã (scratch a, as ModelJacobian wrote it).
+  void StoreFreeJacobian(int k, const ThreadScratch& s);
   // q += Σ_F J_F P_F x_F over block b's reduced parameter blocks, and
   // product_F += P_Fᵀ J_Fᵀ t; out = α² M² u (the block's model weight).
   template <int kF>
@@ -250,6 +253,19 @@ class NormalEquationsSolver {
   std::vector<double> e_matrices_, e_vectors_;
   // Residual blocks that touch no eliminated block.
   std::vector<int> free_rows_;
+  // The iterative path: every free row's model Jacobian Ã (p × columns,
+  // row-major, columns in slot order), stored by the step's accumulation
+  // pass so that each conjugate-gradient product is two small dense
+  // products per row; without them every product re-derived Ã from J, the
+  // Plus-Jacobians and the model (two thirds of a CGNR step on the pose
+  // graphs). Per free row: where its Ã starts, its number of columns, and
+  // its reduced blocks (indices among them, CSR), in column order.
+  std::vector<double> free_jacobians_;
+  std::vector<int> free_jacobian_start_, free_columns_;
+  std::vector<int> free_slot_start_, free_slot_block_;
+  // Per free row, per column of its Ã: the coordinate of x (CSR over
+  // free_jacobian_start_ / p, i.e. free_columns_ entries per row).
+  std::vector<int> free_column_start_, free_column_index_;
   // Per free row (empty when none is scalar).
   std::vector<ScalarRow> scalar_rows_;
   int num_scalar_rows_ = 0;
@@ -298,7 +314,7 @@ class NormalEquationsSolver {
   int product_threads_ = 1;
   std::vector<ProductRow> product_rows_;  // empty: the general path
   int last_iterations_ = 0;
-  // SUBSET: the subset's free rows, the upper block pattern of their
+  // SUBSET: the subset's free rows (indices into free_rows_), the upper block pattern of their
   // normal matrix (every diagonal block included; the same layout as the
   // direct path's), and where its diagonal entries are.
   std::vector<int> subset_rows_;

@@ -300,6 +300,28 @@ void NormalEquationsSolver::BuildStructure(
 
   const int nnz = colptr_[reduced_size_];
   if (iterative_) {
+    const int num_free = static_cast<int>(free_rows_.size());
+    free_jacobian_start_.assign(num_free + 1, 0);
+    free_columns_.assign(num_free, 0);
+    free_slot_start_.assign(num_free + 1, 0);
+    free_column_start_.assign(num_free + 1, 0);
+    for (int k = 0; k < num_free; ++k) {
+      const ResidualBlock& b = blocks[free_rows_[k]];
+      int columns = 0;
+      for (int j : b.parameter_blocks) {
+        if (role_[j] != kReduced) continue;
+        free_slot_block_.push_back(index_[j]);
+        columns += f_size_[index_[j]];
+        for (int c = 0; c < f_size_[index_[j]]; ++c) {
+          free_column_index_.push_back(f_offset_[index_[j]] + c);
+        }
+      }
+      free_column_start_[k + 1] = static_cast<int>(free_column_index_.size());
+      free_columns_[k] = columns;
+      free_slot_start_[k + 1] = static_cast<int>(free_slot_block_.size());
+      free_jacobian_start_[k + 1] = free_jacobian_start_[k] + b.num_residuals * columns;
+    }
+    free_jacobians_.assign(free_jacobian_start_[num_free], 0.0);
     product_threads_ = std::max(
         1, std::min(num_threads_,
                     num_blocks / std::max(1, iterative_options_.min_blocks_per_product_thread)));
@@ -391,6 +413,7 @@ void NormalEquationsSolver::BuildStructure(
     s->schur_rhs.assign(reduced_size_, 0.0);
     if (iterative_) {
       s->product.assign(reduced_size_, 0.0);
+      s->gather.assign(2 * static_cast<size_t>(std::max(1, max_columns_)), 0.0);
       s->row_products.assign(
           static_cast<size_t>(std::max(1, max_rows_per_eliminated_)) * max_residuals_, 0.0);
     }

@@ -52,13 +52,13 @@ void NormalEquationsSolver::BuildSubsetStructure() {
     if (i >= 0 && i < num_blocks) in_subset[i] = 1;
   }
   subset_rows_.clear();
-  for (int i : free_rows_) {
-    if (in_subset[i]) subset_rows_.push_back(i);
+  for (int k = 0; k < static_cast<int>(free_rows_.size()); ++k) {
+    if (in_subset[free_rows_[k]]) subset_rows_.push_back(k);
   }
   std::vector<std::vector<int>> column_rows(num_f);
   for (int f = 0; f < num_f; ++f) column_rows[f].push_back(f);
-  for (int i : subset_rows_) {
-    const ResidualBlock& b = blocks[i];
+  for (int k : subset_rows_) {
+    const ResidualBlock& b = blocks[free_rows_[k]];
     for (int x : b.parameter_blocks) {
       if (role_[x] != kReduced) continue;
       for (int y : b.parameter_blocks) {
@@ -92,28 +92,22 @@ void NormalEquationsSolver::BuildSubsetStructure() {
 bool NormalEquationsSolver::FactorSubset(std::string* message) {
   double* values = subset_solver_->values();
   std::fill(values, values + subset_colptr_[reduced_size_], 0.0);
-  // One pass over the subset's rows with thread 0's scratch (the step's
-  // parallel passes are done): the odometry of a pose graph is one row per
-  // pose, a small part of a step's work.
-  ThreadScratch* s = scratch_[0].get();
+  // One pass over the subset's rows, from the Ã the step's accumulation
+  // pass stored: the odometry of a pose graph is one row per pose, a small
+  // part of a step's work.
   const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
-  for (int i : subset_rows_) {
-    ModelJacobian<0>(i, (*models_)[i], s);
-    const ResidualBlock& b = blocks[i];
-    const int columns = s->columns;
-    const double* a = s->a.data();
+  for (int k : subset_rows_) {
+    const ResidualBlock& b = blocks[free_rows_[k]];
+    const int columns = free_columns_[k];
+    const double* a = free_jacobians_.data() + free_jacobian_start_[k];
     const int p = b.num_residuals;
-    const int num_slots = static_cast<int>(b.parameter_blocks.size());
-    for (int x = 0; x < num_slots; ++x) {
-      if (role_[b.parameter_blocks[x]] != kReduced) continue;
-      for (int y = 0; y < num_slots; ++y) {
-        if (role_[b.parameter_blocks[y]] != kReduced) continue;
-        const int fr = index_[b.parameter_blocks[x]];
-        const int fc = index_[b.parameter_blocks[y]];
+    const int first = free_slot_start_[k], last = free_slot_start_[k + 1];
+    for (int x = first, row0 = 0; x < last; row0 += f_size_[free_slot_block_[x]], ++x) {
+      for (int y = first, col0 = 0; y < last; col0 += f_size_[free_slot_block_[y]], ++y) {
+        const int fr = free_slot_block_[x], fc = free_slot_block_[y];
         if (fr > fc) continue;  // the upper triangle: block (fr ≤ fc)
         const int offset = BlockRowOffset(subset_block_col_start_, subset_block_rows_,
                                           subset_block_row_offset_, fr, fc);
-        const int row0 = s->slot_column[x], col0 = s->slot_column[y];
         for (int c = 0; c < f_size_[fc]; ++c) {
           double* column = values + subset_colptr_[f_offset_[fc] + c] + offset;
           for (int r = 0; r < f_size_[fr]; ++r) {
