@@ -263,8 +263,8 @@ class NormalEquationsSolver {
   std::vector<double> free_jacobians_;
   std::vector<int> free_jacobian_start_, free_columns_;
   std::vector<int> free_slot_start_, free_slot_block_;
-  // Per free row, per column of its Ã: the coordinate of x (CSR over
-  // free_jacobian_start_ / p, i.e. free_columns_ entries per row).
+  // Per free row, per column of its Ã: the coordinate of x it multiplies
+  // (CSR: free_columns_[k] entries from free_column_start_[k]).
   std::vector<int> free_column_start_, free_column_index_;
   // Per free row (empty when none is scalar).
   std::vector<ScalarRow> scalar_rows_;
