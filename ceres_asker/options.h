@@ -79,12 +79,15 @@ enum class StepLinearSolver {
   /// Ceres chooses it) are eliminated block by block and CHOLMOD factors the
   /// rest; for SPARSE_NORMAL_CHOLESKY and DENSE_NORMAL_CHOLESKY CHOLMOD
   /// factors the whole system. ITERATIVE_SCHUR (preconditioner IDENTITY,
-  /// JACOBI or SCHUR_JACOBI) and CGNR (IDENTITY or JACOBI) are solved by
+  /// JACOBI or SCHUR_JACOBI) and CGNR (IDENTITY, JACOBI, or SUBSET with
+  /// residual_blocks_for_subset_preconditioner, whose normal matrix CHOLMOD
+  /// factors once per step) are solved by
   /// ceres_asker's own preconditioned conjugate gradients on the implicit
   /// reduced system, with Ceres' eta and min/max_linear_solver_iterations.
   /// Bounds are honoured as Ceres honours them (each trial projected onto
   /// the box). One pass over the residual blocks per step and no second copy
-  /// of the problem. Where it does not apply (another linear_solver_type or
+  /// of the problem (the conjugate gradients keep one copy of the model
+  /// Jacobian of the rows without an eliminated block). Where it does not apply (another linear_solver_type or
   /// preconditioner, an ordering whose first group is not an independent
   /// set) kCeres is used; Summary says which ran.
   kNative,

@@ -883,6 +883,22 @@ TEST(NormalEquationsSolver, SubsetOfEveryBlockSolvesInOneIteration) {
   EXPECT_LT((step.delta - expected).norm(), 1e-9 * expected.norm());
 }
 
+// The curve fit of MatchesDenseSolveOnScalarRows with conjugate gradients (the stored rows of the products come
+// from the scalar rows' fast path here), with JACOBI and with SUBSET on
+// every other block.
+TEST(NormalEquationsSolver, IterativeStepsMatchDenseSolveOnScalarRows) {
+  for (ceres::PreconditionerType p : {ceres::JACOBI, ceres::SUBSET}) {
+    SCOPED_TRACE(ceres::PreconditionerTypeToString(p));
+    CurveFit fit;
+    const auto iterative =
+        p == ceres::SUBSET ? SubsetToRoundOff(EveryKthBlock(&fit.problem, 2)) : ToRoundOff(p);
+    double worst = 1.0;
+    CompareWithDense(&fit.problem, {{"no elimination (CGNR)", false, nullptr, 0}},
+                     "curve fit, conjugate gradients", &worst, &iterative);
+    EXPECT_LT(worst, 1e-6);
+  }
+}
+
 // A chain of 2-d points tied by "odometry" (x_{k+1} − x_k) and a few long
 // "loop closures": preconditioned by the chain, conjugate gradients need
 // about one iteration per loop closure; by the block diagonal (JACOBI),
@@ -899,37 +915,51 @@ struct DifferenceResidual {
   double dx, dy;
 };
 
+// The chain problem: odometry rows first (their ids in odometry), then 8
+// loop closures (ids in loop_closures, with a loss when asked for).
+struct Chain {
+  static constexpr int kPoints = 300;
+  std::vector<double> xy = std::vector<double>(2 * kPoints, 0.0);
+  ceres::CauchyLoss loss{1.0};
+  ceres::Problem problem{[] {
+    ceres::Problem::Options o;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return o;
+  }()};
+  std::vector<int> odometry_rows;
+  std::vector<ceres::ResidualBlockId> odometry, loop_closures;
+  explicit Chain(bool robust_loop_closures) {
+    std::mt19937 rng(31);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    for (int k = 0; k + 1 < kPoints; ++k) {
+      odometry_rows.push_back(problem.NumResidualBlocks());
+      odometry.push_back(problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DifferenceResidual, 2, 2, 2>(
+              new DifferenceResidual(1.0 + noise(rng), noise(rng))),
+          nullptr, &xy[2 * k], &xy[2 * k + 2]));
+    }
+    for (int k = 0; k + 100 < kPoints; k += 25) {
+      loop_closures.push_back(problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DifferenceResidual, 2, 2, 2>(
+              new DifferenceResidual(100.0 + noise(rng), noise(rng))),
+          robust_loop_closures ? &loss : nullptr, &xy[2 * k], &xy[2 * k + 200]));
+    }
+    problem.SetParameterBlockConstant(&xy[0]);
+  }
+};
+
 TEST(NormalEquationsSolver, SubsetOnAChainNeedsFewerIterationsThanJacobi) {
-  constexpr int kPoints = 300;
-  std::vector<double> xy(2 * kPoints, 0.0);
-  ceres::Problem problem;
-  std::vector<int> chain;
-  std::mt19937 rng(31);
-  std::normal_distribution<double> noise(0.0, 0.1);
-  for (int k = 0; k + 1 < kPoints; ++k) {
-    chain.push_back(problem.NumResidualBlocks());
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<DifferenceResidual, 2, 2, 2>(
-            new DifferenceResidual(1.0 + noise(rng), noise(rng))),
-        nullptr, &xy[2 * k], &xy[2 * k + 2]);
-  }
-  for (int k = 0; k + 100 < kPoints; k += 25) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<DifferenceResidual, 2, 2, 2>(
-            new DifferenceResidual(100.0 + noise(rng), noise(rng))),
-        nullptr, &xy[2 * k], &xy[2 * k + 200]);
-  }
-  problem.SetParameterBlockConstant(&xy[0]);
-  ProblemData data(problem, 1);
+  Chain chain(false);
+  ProblemData data(chain.problem, 1);
   std::string error;
   ASSERT_TRUE(data.Linearize(&error)) << error;
   std::vector<BlockModel> models(data.residual_blocks().size());  // α = ε = 1, β = 0
-  const DenseSystem sys = AssembleDense(&problem, data, models);
+  const DenseSystem sys = AssembleDense(&chain.problem, data, models);
   const Eigen::VectorXd expected = DenseStep(sys, 1e-6, 0.0);
   int iterations[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
     NormalEquationsSolver::IterativeOptions o =
-        k == 0 ? ToRoundOff(ceres::JACOBI) : SubsetToRoundOff(chain);
+        k == 0 ? ToRoundOff(ceres::JACOBI) : SubsetToRoundOff(chain.odometry_rows);
     o.r_tolerance = 1e-10;
     NormalEquationsSolver solver(data, false, nullptr, &o);
     ASSERT_TRUE(solver.ok()) << solver.error();
@@ -941,6 +971,49 @@ TEST(NormalEquationsSolver, SubsetOnAChainNeedsFewerIterationsThanJacobi) {
   // 8 loop closures: SUBSET's M⁻¹S is the identity plus a rank-16 term.
   EXPECT_LE(iterations[1], 17 + 1);
   EXPECT_GT(iterations[0], 4 * iterations[1]);
+}
+
+// The same chain through ceres_asker::Solve, the odometry named by its
+// ResidualBlockIds in residual_blocks_for_subset_preconditioner: the ids
+// must reach the native solver as the right rows (a wrong mapping names
+// other rows and the iterations grow), and ASKER's run must end where the
+// direct solver's ends.
+TEST(NativeStepLinearSolver, TheSubsetPreconditionerTakesTheUsersOdometry) {
+  auto run = [](ceres::LinearSolverType type, ceres::PreconditionerType p,
+                std::vector<double>* xy) {
+    Chain chain(true);
+    Options options;
+    options.max_num_iterations = 30;
+    options.solver_options.linear_solver_type = type;
+    options.solver_options.preconditioner_type = p;
+    options.solver_options.eta = 1e-10;
+    options.solver_options.max_linear_solver_iterations = 5000;
+    if (p == ceres::SUBSET) {
+      options.solver_options.residual_blocks_for_subset_preconditioner.insert(
+          chain.odometry.begin(), chain.odometry.end());
+    }
+    Summary summary;
+    Solve(options, &chain.problem, &summary);
+    *xy = chain.xy;
+    return summary;
+  };
+  std::vector<double> direct_xy, subset_xy, jacobi_xy;
+  const Summary direct = run(ceres::SPARSE_NORMAL_CHOLESKY, ceres::JACOBI, &direct_xy);
+  const Summary subset = run(ceres::CGNR, ceres::SUBSET, &subset_xy);
+  const Summary jacobi = run(ceres::CGNR, ceres::JACOBI, &jacobi_xy);
+  for (const Summary* s : {&direct, &subset, &jacobi}) {
+    ASSERT_NE(s->termination_type, ceres::FAILURE) << s->message;
+    EXPECT_EQ(s->step_linear_solver_used, StepLinearSolver::kNative);
+  }
+  ASSERT_GT(subset.num_linear_solves, 0);
+  EXPECT_LE(subset.num_linear_solver_iterations, 19 * subset.num_linear_solves);
+  EXPECT_GT(jacobi.num_linear_solver_iterations, 4 * subset.num_linear_solver_iterations);
+  EXPECT_NEAR(subset.final_cost, direct.final_cost, 1e-8 * direct.final_cost);
+  double difference = 0.0;
+  for (size_t k = 0; k < direct_xy.size(); ++k) {
+    difference = std::max(difference, std::abs(subset_xy[k] - direct_xy[k]));
+  }
+  EXPECT_LT(difference, 1e-6);
 }
 
 // SUBSET is CGNR's: with eliminated blocks (ITERATIVE_SCHUR) the solver

@@ -582,6 +582,12 @@ bool NormalEquationsSolver::Solve(const BlockModeler* modeler,
     const bool solved = reduced_solver_->Solve(message);
     last_iterations_ = reduced_solver_->num_iterations();
     if (!solved) return false;
+    if (subset_failed_) {
+      if (message != nullptr) {
+        *message = "the SUBSET preconditioner's solve failed after its factorisation";
+      }
+      return false;
+    }
     const double* x = reduced_solver_->solution();
     for (int b = 0; b < static_cast<int>(f_size_.size()); ++b) {
       const ParameterBlock& q = data_.parameters()[f_param_[b]];

@@ -20,9 +20,13 @@
 // S x = (Ãᵀ_F Ã_F + D_F) x − Ãᵀ_F Ã_E (Ãᵀ_E Ã_E + D_E)⁻¹ Ãᵀ_E Ã_F x,
 // recomputed from the raw Jacobians each time as Ceres' implicit Schur
 // complement does (ITERATIVE_SCHUR), or, with nothing eliminated, on the
-// whole system (CGNR). Only the diagonal blocks of the reduced matrix are
-// accumulated: with the Schur correction they are the SCHUR_JACOBI
-// preconditioner, without it JACOBI's.
+// whole system (CGNR). The rows that touch no eliminated block (every row
+// in CGNR) are the exception: their Ã is kept from the step's assembly, one
+// copy of their part of J in the tangent space, so that a product is two
+// small dense ones per row. Only the diagonal blocks of the reduced matrix
+// are accumulated: with the Schur correction they are the SCHUR_JACOBI
+// preconditioner, without it JACOBI's; SUBSET factors the normal matrix of
+// the rows it names (normal_equations_subset.cc).
 //
 // Files, one idea each: normal_equations_structure.cc (the elimination
 // ordering, the reduced pattern, the sizing), normal_equations_solver.cc
@@ -261,7 +265,8 @@ class NormalEquationsSolver {
   // graphs). Per free row: where its Ã starts, its number of columns, and
   // its reduced blocks (indices among them, CSR), in column order.
   std::vector<double> free_jacobians_;
-  std::vector<int> free_jacobian_start_, free_columns_;
+  std::vector<size_t> free_jacobian_start_;
+  std::vector<int> free_columns_;
   std::vector<int> free_slot_start_, free_slot_block_;
   // Per free row, per column of its Ã: the coordinate of x it multiplies
   // (CSR: free_columns_[k] entries from free_column_start_[k]).
@@ -321,6 +326,7 @@ class NormalEquationsSolver {
   std::vector<int> subset_block_col_start_, subset_block_rows_, subset_block_row_offset_;
   std::vector<int> subset_colptr_;
   std::unique_ptr<FactoredReducedSystem> subset_solver_;
+  bool subset_failed_ = false;  // a solve with the factor failed this step
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;
   // Null when nothing is reduced. Declared last: its conjugate-gradient
   // version calls ApplyReduced, which reads the members above.

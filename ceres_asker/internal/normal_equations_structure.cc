@@ -319,7 +319,8 @@ void NormalEquationsSolver::BuildStructure(
       free_column_start_[k + 1] = static_cast<int>(free_column_index_.size());
       free_columns_[k] = columns;
       free_slot_start_[k + 1] = static_cast<int>(free_slot_block_.size());
-      free_jacobian_start_[k + 1] = free_jacobian_start_[k] + b.num_residuals * columns;
+      free_jacobian_start_[k + 1] =
+          free_jacobian_start_[k] + static_cast<size_t>(b.num_residuals) * columns;
     }
     free_jacobians_.assign(free_jacobian_start_[num_free], 0.0);
     product_threads_ = std::max(

@@ -82,7 +82,6 @@ void NormalEquationsSolver::BuildSubsetStructure() {
     for (int c = 0; c < f_size_[b]; ++c) subset_colptr_[f_offset_[b] + c + 1] = height;
   }
   for (int c = 0; c < reduced_size_; ++c) subset_colptr_[c + 1] += subset_colptr_[c];
-  if (reduced_size_ == 0) return;
   const ReducedSystemStructure structure{f_param_,       f_offset_,
                                          f_size_,        subset_colptr_,
                                          subset_block_col_start_, subset_block_rows_};
@@ -129,6 +128,7 @@ bool NormalEquationsSolver::FactorSubset(std::string* message) {
       values[subset_colptr_[k + 1] - f_size_[b] + c] += damping_[k];
     }
   }
+  subset_failed_ = false;
   std::string error;
   if (!subset_solver_->Factor(&error)) {
     if (message != nullptr) *message = "the SUBSET preconditioner: " + error;
@@ -140,8 +140,11 @@ bool NormalEquationsSolver::FactorSubset(std::string* message) {
 void NormalEquationsSolver::ApplySubset(const double* x, double* y) {
   std::copy(x, x + reduced_size_, subset_solver_->rhs());
   if (!subset_solver_->SolveFactored(nullptr)) {
-    // Not expected after a successful Factor(); the identity keeps the
-    // iteration a (slower) conjugate-gradient one.
+    // Not expected after a successful Factor(). A preconditioner that
+    // changes within a run is not conjugate gradients any more, so the
+    // iteration goes on with the identity only to end, and Solve() reports
+    // the step as failed (subset_failed_).
+    subset_failed_ = true;
     std::copy(x, x + reduced_size_, y);
     return;
   }

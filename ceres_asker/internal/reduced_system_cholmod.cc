@@ -101,7 +101,8 @@ class CholmodReducedSolver : public FactoredReducedSystem {
   cholmod_dense* work_y_ = nullptr;
   cholmod_dense* work_e_ = nullptr;
   int num_iterations_ = 0;
-  // Whether factor_ holds the numeric factor of the values last assembled.
+  // Whether factor_ holds a valid numeric factor of the values given to the
+  // last Factor() (the caller may have assembled new ones since).
   bool factored_ = false;
 
   // PAPᵀ (null: CHOLMOD permutes matrix_ itself in every factorisation),

@@ -1,7 +1,9 @@
 // The native way of solving a step (linear_model_solver.h): ceres_asker's
 // own normal equations (normal_equations_solver.h) solved straight from the
 // ProblemData's residuals and Jacobians, one pass over the blocks per step
-// and no second copy of the Jacobian. The trial is projected onto the
+// and no second copy of the Jacobian (except CGNR's and ITERATIVE_SCHUR's
+// rows without an eliminated block, whose model Jacobian is kept for the
+// products: normal_equations_solver.h). The trial is projected onto the
 // bounds as Ceres' ParameterBlock::Plus projects it.
 #include <algorithm>
 #include <limits>
