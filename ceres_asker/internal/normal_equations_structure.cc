@@ -30,6 +30,28 @@ NormalEquationsSolver::NormalEquationsSolver(
 
 NormalEquationsSolver::~NormalEquationsSolver() = default;
 
+void NormalEquationsSolver::CompressBlockPattern(std::vector<std::vector<int>>* column_rows,
+                                                 std::vector<int>* col_start,
+                                                 std::vector<int>* rows,
+                                                 std::vector<int>* row_offset,
+                                                 std::vector<int>* colptr) const {
+  const int num_f = static_cast<int>(f_param_.size());
+  col_start->assign(num_f + 1, 0);
+  colptr->assign(reduced_size_ + 1, 0);
+  for (int b = 0; b < num_f; ++b) {
+    int height = 0;
+    for (int a : (*column_rows)[b]) {
+      rows->push_back(a);
+      row_offset->push_back(height);
+      height += f_size_[a];
+    }
+    (*col_start)[b + 1] = static_cast<int>(rows->size());
+    for (int c = 0; c < f_size_[b]; ++c) (*colptr)[f_offset_[b] + c + 1] = height;
+    std::vector<int>().swap((*column_rows)[b]);
+  }
+  for (int c = 0; c < reduced_size_; ++c) (*colptr)[c + 1] += (*colptr)[c];
+}
+
 void NormalEquationsSolver::ChooseEliminated(
     bool eliminate, const ceres::ParameterBlockOrdering* ordering,
     std::vector<char>* eliminated) {
@@ -236,24 +258,8 @@ void NormalEquationsSolver::BuildStructure(
       for (int y = x + 1; y < chunk_start_[e + 1]; ++y) add_pair(chunk_[x], chunk_[y]);
     }
   }
-  // The block pattern in CSR by block column, each block's row offset in
-  // its column, and the scalar CSC column pointers.
-  block_col_start_.assign(num_f + 1, 0);
-  colptr_.assign(reduced_size_ + 1, 0);
-  for (int b = 0; b < num_f; ++b) {
-    int height = 0;
-    for (int a : column_rows[b]) {
-      block_rows_.push_back(a);
-      block_row_offset_.push_back(height);
-      height += f_size_[a];
-    }
-    block_col_start_[b + 1] = static_cast<int>(block_rows_.size());
-    for (int c = 0; c < f_size_[b]; ++c) {
-      colptr_[f_offset_[b] + c + 1] = height;
-    }
-    std::vector<int>().swap(column_rows[b]);
-  }
-  for (int c = 0; c < reduced_size_; ++c) colptr_[c + 1] += colptr_[c];
+  CompressBlockPattern(&column_rows, &block_col_start_, &block_rows_, &block_row_offset_,
+                       &colptr_);
   // With few reduced blocks (the cameras of bundle adjustment) a dense
   // table of the offsets is smaller than the pattern itself; otherwise they
   // are looked up in the pattern.

@@ -69,19 +69,8 @@ void NormalEquationsSolver::BuildSubsetStructure() {
       }
     }
   }
-  subset_block_col_start_.assign(num_f + 1, 0);
-  subset_colptr_.assign(reduced_size_ + 1, 0);
-  for (int b = 0; b < num_f; ++b) {
-    int height = 0;
-    for (int a : column_rows[b]) {
-      subset_block_rows_.push_back(a);
-      subset_block_row_offset_.push_back(height);
-      height += f_size_[a];
-    }
-    subset_block_col_start_[b + 1] = static_cast<int>(subset_block_rows_.size());
-    for (int c = 0; c < f_size_[b]; ++c) subset_colptr_[f_offset_[b] + c + 1] = height;
-  }
-  for (int c = 0; c < reduced_size_; ++c) subset_colptr_[c + 1] += subset_colptr_[c];
+  CompressBlockPattern(&column_rows, &subset_block_col_start_, &subset_block_rows_,
+                       &subset_block_row_offset_, &subset_colptr_);
   const ReducedSystemStructure structure{f_param_,       f_offset_,
                                          f_size_,        subset_colptr_,
                                          subset_block_col_start_, subset_block_rows_};
