@@ -275,7 +275,7 @@ void RowNormalProduct(const double* __restrict a, int runtime_p, int runtime_col
 void NormalEquationsSolver::ApplyFree(int k, const double* x,
                                       ThreadScratch* s) const {
   const int p = data_.residual_blocks()[free_rows_[k]].num_residuals;
-  const int columns = free_columns_[k];
+  const int columns = FreeColumns(k);
   const double* a = free_jacobians_.data() + free_jacobian_start_[k];
   const int* index = free_column_index_.data() + free_column_start_[k];
   double* xg = s->gather.data();

@@ -1,6 +1,7 @@
 // What NormalEquationsSolver's passes share between its source files
 // (normal_equations_structure.cc, normal_equations_solver.cc,
-// normal_equations_implicit_product.cc): the per-thread scratch.
+// normal_equations_implicit_product.cc, normal_equations_subset.cc): the
+// per-thread scratch and the block-pattern lookup.
 #ifndef CERES_ASKER_INTERNAL_NORMAL_EQUATIONS_SCRATCH_H_
 #define CERES_ASKER_INTERNAL_NORMAL_EQUATIONS_SCRATCH_H_
 
@@ -13,6 +14,16 @@
 
 namespace ceres_asker {
 namespace internal {
+
+// Where block row a starts in block column b of a CSR-by-column block
+// pattern (a must be present): the reduced matrix's and the SUBSET
+// preconditioner's.
+inline int BlockRowOffset(const std::vector<int>& col_start, const std::vector<int>& rows,
+                          const std::vector<int>& row_offset, int a, int b) {
+  const int* first = rows.data() + col_start[b];
+  const int* last = rows.data() + col_start[b + 1];
+  return row_offset[std::lower_bound(first, last, a) - rows.data()];
+}
 
 struct NormalEquationsSolver::ThreadScratch {
   // Ã of the current residual block (p × columns, row-major), ẽ, and its

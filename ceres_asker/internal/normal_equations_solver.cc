@@ -443,10 +443,7 @@ int NormalEquationsSolver::PairOffset(int a, int b) const {
   if (!pair_table_.empty()) {
     return pair_table_[static_cast<size_t>(b) * (b + 1) / 2 + a];
   }
-  const int* rows = block_rows_.data();
-  const int* it = std::lower_bound(rows + block_col_start_[b],
-                                   rows + block_col_start_[b + 1], a);
-  return block_row_offset_[it - rows];
+  return BlockRowOffset(block_col_start_, block_rows_, block_row_offset_, a, b);
 }
 
 bool NormalEquationsSolver::Eliminate(int e, double lambda, double floor,

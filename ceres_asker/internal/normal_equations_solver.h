@@ -183,6 +183,9 @@ class NormalEquationsSolver {
   // lists are released) into the CSR-by-column block pattern, each block's
   // row offset in its column and the scalar CSC column pointers: the layout
   // of ReducedSystemStructure.
+  // Adds the pairs of reduced blocks of residual block b to the sorted,
+  // unique block rows of each block column (the upper triangle).
+  void AddRowPairs(const ResidualBlock& b, std::vector<std::vector<int>>* column_rows) const;
   void CompressBlockPattern(std::vector<std::vector<int>>* column_rows,
                             std::vector<int>* col_start, std::vector<int>* rows,
                             std::vector<int>* row_offset, std::vector<int>* colptr) const;
@@ -269,15 +272,15 @@ class NormalEquationsSolver {
   // pass so that each conjugate-gradient product is two small dense
   // products per row; without them every product re-derived Ã from J, the
   // Plus-Jacobians and the model (two thirds of a CGNR step on the pose
-  // graphs). Per free row: where its Ã starts, its number of columns, and
-  // its reduced blocks (indices among them, CSR), in column order.
+  // graphs). Per free row: where its Ã starts and its reduced blocks
+  // (indices among them, CSR), in column order.
   std::vector<double> free_jacobians_;
   std::vector<size_t> free_jacobian_start_;
-  std::vector<int> free_columns_;
   std::vector<int> free_slot_start_, free_slot_block_;
   // Per free row, per column of its Ã: the coordinate of x it multiplies
-  // (CSR: free_columns_[k] entries from free_column_start_[k]).
+  // (CSR; row k has FreeColumns(k) columns).
   std::vector<int> free_column_start_, free_column_index_;
+  int FreeColumns(int k) const { return free_column_start_[k + 1] - free_column_start_[k]; }
   // Per free row (empty when none is scalar).
   std::vector<ScalarRow> scalar_rows_;
   int num_scalar_rows_ = 0;

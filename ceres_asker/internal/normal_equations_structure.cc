@@ -30,6 +30,30 @@ NormalEquationsSolver::NormalEquationsSolver(
 
 NormalEquationsSolver::~NormalEquationsSolver() = default;
 
+namespace {
+
+// Block (a, b) into the upper triangle's pattern, kept sorted and unique as
+// it grows: a chunk of k blocks has k² pairs, most of them seen before.
+void AddBlockPair(int a, int b, std::vector<std::vector<int>>* column_rows) {
+  if (a > b) std::swap(a, b);
+  std::vector<int>& rows = (*column_rows)[b];
+  const auto it = std::lower_bound(rows.begin(), rows.end(), a);
+  if (it == rows.end() || *it != a) rows.insert(it, a);
+}
+
+}  // namespace
+
+void NormalEquationsSolver::AddRowPairs(const ResidualBlock& b,
+                                        std::vector<std::vector<int>>* column_rows) const {
+  for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
+    if (role_[b.parameter_blocks[x]] != kReduced) continue;
+    for (size_t y = x + 1; y < b.parameter_blocks.size(); ++y) {
+      if (role_[b.parameter_blocks[y]] != kReduced) continue;
+      AddBlockPair(index_[b.parameter_blocks[x]], index_[b.parameter_blocks[y]], column_rows);
+    }
+  }
+}
+
 void NormalEquationsSolver::CompressBlockPattern(std::vector<std::vector<int>>* column_rows,
                                                  std::vector<int>* col_start,
                                                  std::vector<int>* rows,
@@ -234,28 +258,13 @@ void NormalEquationsSolver::BuildStructure(
   // blocks: CHOLMOD reads only the upper triangle).
   std::vector<std::vector<int>> column_rows(num_f);
   for (int f = 0; f < num_f; ++f) column_rows[f].push_back(f);
-  // Kept sorted and unique as they grow: a chunk of k blocks has k² pairs,
-  // most of them seen before.
-  auto add_pair = [&](int a, int b) {
-    if (a > b) std::swap(a, b);
-    std::vector<int>& rows = column_rows[b];
-    const auto it = std::lower_bound(rows.begin(), rows.end(), a);
-    if (it == rows.end() || *it != a) rows.insert(it, a);
-  };
   // The iterative path keeps only the diagonal blocks.
-  for (int i = 0; i < num_blocks && !iterative_; ++i) {
-    const ResidualBlock& b = blocks[i];
-    for (size_t x = 0; x < b.parameter_blocks.size(); ++x) {
-      if (role_[b.parameter_blocks[x]] != kReduced) continue;
-      for (size_t y = x + 1; y < b.parameter_blocks.size(); ++y) {
-        if (role_[b.parameter_blocks[y]] != kReduced) continue;
-        add_pair(index_[b.parameter_blocks[x]], index_[b.parameter_blocks[y]]);
-      }
-    }
-  }
+  for (int i = 0; i < num_blocks && !iterative_; ++i) AddRowPairs(blocks[i], &column_rows);
   for (int e = 0; e < num_e && !iterative_; ++e) {
     for (int x = chunk_start_[e]; x < chunk_start_[e + 1]; ++x) {
-      for (int y = x + 1; y < chunk_start_[e + 1]; ++y) add_pair(chunk_[x], chunk_[y]);
+      for (int y = x + 1; y < chunk_start_[e + 1]; ++y) {
+        AddBlockPair(chunk_[x], chunk_[y], &column_rows);
+      }
     }
   }
   CompressBlockPattern(&column_rows, &block_col_start_, &block_rows_, &block_row_offset_,
@@ -308,7 +317,6 @@ void NormalEquationsSolver::BuildStructure(
   if (iterative_) {
     const int num_free = static_cast<int>(free_rows_.size());
     free_jacobian_start_.assign(num_free + 1, 0);
-    free_columns_.assign(num_free, 0);
     free_slot_start_.assign(num_free + 1, 0);
     free_column_start_.assign(num_free + 1, 0);
     for (int k = 0; k < num_free; ++k) {
@@ -323,7 +331,6 @@ void NormalEquationsSolver::BuildStructure(
         }
       }
       free_column_start_[k + 1] = static_cast<int>(free_column_index_.size());
-      free_columns_[k] = columns;
       free_slot_start_[k + 1] = static_cast<int>(free_slot_block_.size());
       free_jacobian_start_[k + 1] =
           free_jacobian_start_[k] + static_cast<size_t>(b.num_residuals) * columns;

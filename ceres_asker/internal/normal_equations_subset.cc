@@ -24,19 +24,6 @@
 
 namespace ceres_asker {
 namespace internal {
-namespace {
-
-// Where block row a starts in block column b of a CSR-by-column block
-// pattern (a must be present).
-int BlockRowOffset(const std::vector<int>& col_start, const std::vector<int>& rows,
-                   const std::vector<int>& row_offset, int a, int b) {
-  const int* first = rows.data() + col_start[b];
-  const int* last = rows.data() + col_start[b + 1];
-  return row_offset[std::lower_bound(first, last, a) - rows.data()];
-}
-
-}  // namespace
-
 void NormalEquationsSolver::BuildSubsetStructure() {
   if (!e_size_.empty()) {
     error_ = "the SUBSET preconditioner takes CGNR (no eliminated parameter blocks)";
@@ -57,18 +44,7 @@ void NormalEquationsSolver::BuildSubsetStructure() {
   }
   std::vector<std::vector<int>> column_rows(num_f);
   for (int f = 0; f < num_f; ++f) column_rows[f].push_back(f);
-  for (int k : subset_rows_) {
-    const ResidualBlock& b = blocks[free_rows_[k]];
-    for (int x : b.parameter_blocks) {
-      if (role_[x] != kReduced) continue;
-      for (int y : b.parameter_blocks) {
-        if (role_[y] != kReduced || index_[x] >= index_[y]) continue;
-        std::vector<int>& rows = column_rows[index_[y]];
-        const auto it = std::lower_bound(rows.begin(), rows.end(), index_[x]);
-        if (it == rows.end() || *it != index_[x]) rows.insert(it, index_[x]);
-      }
-    }
-  }
+  for (int k : subset_rows_) AddRowPairs(blocks[free_rows_[k]], &column_rows);
   CompressBlockPattern(&column_rows, &subset_block_col_start_, &subset_block_rows_,
                        &subset_block_row_offset_, &subset_colptr_);
   const ReducedSystemStructure structure{f_param_,       f_offset_,
@@ -86,7 +62,7 @@ bool NormalEquationsSolver::FactorSubset(std::string* message) {
   const std::vector<ResidualBlock>& blocks = data_.residual_blocks();
   for (int k : subset_rows_) {
     const ResidualBlock& b = blocks[free_rows_[k]];
-    const int columns = free_columns_[k];
+    const int columns = FreeColumns(k);
     const double* a = free_jacobians_.data() + free_jacobian_start_[k];
     const int p = b.num_residuals;
     const int first = free_slot_start_[k], last = free_slot_start_[k + 1];
