@@ -4,6 +4,7 @@
 // which threshold.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <random>
 #include <string>
@@ -14,6 +15,7 @@
 #include "examples/pose_graph/angle_manifold.h"
 #include "examples/pose_graph/chained_odometry.h"
 #include "examples/pose_graph/edge_residuals.h"
+#include "examples/pose_graph/outliers.h"
 #include "examples/pose_graph/problem_builder.h"
 #include "examples/pose_graph/runner.h"
 #include "examples/pose_graph/synthetic_graph.h"
@@ -446,10 +448,11 @@ TEST(PoseGraphProblem, OdometryBlocksAreTheChainBetweenConsecutiveIds) {
   EXPECT_EQ(static_cast<int>(odometry.size()), graph.NumPoses() - 1);
 }
 
-// The large-graph setting of docs/POSE_GRAPH.md: CGNR preconditioned by the
-// odometry chain (SUBSET) must reach the optimum the sparse Cholesky reaches,
-// for plain least squares and for a robust kernel on the Ceres path.
-TEST(RunMethod, CgnrWithTheOdometrySubsetReachesTheSparseCholeskyOptimum) {
+// The large-graph setting of docs/POSE_GRAPH.md: CGNR preconditioned by a
+// SUBSET (the odometry chain, with or without the local edges) must reach
+// the optimum the sparse Cholesky reaches, for plain least squares and for
+// a robust kernel on the Ceres path.
+TEST(RunMethod, CgnrWithTheSubsetReachesTheSparseCholeskyOptimum) {
   SyntheticGraphOptions options;
   options.num_poses = 300;
   const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
@@ -459,17 +462,83 @@ TEST(RunMethod, CgnrWithTheOdometrySubsetReachesTheSparseCholeskyOptimum) {
   for (PoseGraphMethod method : {PoseGraphMethod::kLeastSquares, PoseGraphMethod::kCeresCauchy}) {
     RunOptions direct;
     direct.method = method;
-    RunOptions iterative = direct;
-    iterative.linear_solver_type = ceres::CGNR;
-    iterative.preconditioner_type = ceres::SUBSET;
-    RunResult a, b;
+    RunResult a;
     ASSERT_TRUE(RunMethod(graph, start, direct, &a, &error)) << error;
-    ASSERT_TRUE(RunMethod(graph, start, iterative, &b, &error)) << error;
     EXPECT_EQ(a.termination_type, ceres::CONVERGENCE) << PoseGraphMethodToString(method);
-    EXPECT_NEAR(b.final_cost, a.final_cost, 1e-3 * a.final_cost)
-        << PoseGraphMethodToString(method) << ": " << b.message;
-    EXPECT_EQ(b.step_linear_solver_used, "ceres");
+    // The chain alone, the default local band, and every edge.
+    for (int gap : {1, RunOptions().subset_max_index_gap, graph.NumPoses()}) {
+      RunOptions iterative = direct;
+      iterative.linear_solver_type = ceres::CGNR;
+      iterative.preconditioner_type = ceres::SUBSET;
+      iterative.subset_max_index_gap = gap;
+      RunResult b;
+      ASSERT_TRUE(RunMethod(graph, start, iterative, &b, &error)) << error;
+      EXPECT_NEAR(b.final_cost, a.final_cost, 1e-3 * a.final_cost)
+          << PoseGraphMethodToString(method) << ", gap " << gap << ": " << b.message;
+      EXPECT_EQ(b.step_linear_solver_used, "ceres");
+    }
   }
+}
+
+// The SUBSET preconditioner's blocks: the odometry and exactly the edges
+// spanning at most the gap, outliers included when they are that short.
+TEST(PoseGraphProblem, SubsetBlocksAreTheOdometryAndTheEdgesWithinTheGap) {
+  SyntheticGraphOptions options;
+  options.num_poses = 300;
+  PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  OutlierOptions outliers;
+  outliers.fraction = 0.5;
+  std::string error;
+  ASSERT_TRUE(AddOutlierLoopClosures(outliers, &graph, &error)) << error;
+  auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
+                                     RobustEdges::kLoopClosures, &error);
+  ASSERT_NE(pg, nullptr) << error;
+  EXPECT_EQ(pg->SubsetBlocks(0), pg->OdometryBlocks());
+  EXPECT_EQ(pg->SubsetBlocks(1), pg->OdometryBlocks());
+  for (int gap : {2, 20, 100}) {
+    std::vector<ceres::ResidualBlockId> expected;
+    int loop_closures = 0;
+    for (size_t e = 0; e < graph.edges.size(); ++e) {
+      const Edge& edge = graph.edges[e];
+      const bool local = std::abs(edge.to - edge.from) <= gap;
+      if (edge.is_odometry || local) expected.push_back(pg->residual_blocks()[e]);
+      if (!edge.is_odometry && local) ++loop_closures;
+    }
+    EXPECT_EQ(pg->SubsetBlocks(gap), expected) << "gap " << gap;
+    if (gap == 100) EXPECT_GT(loop_closures, 0) << "the graph has no short loop closure to test";
+  }
+  EXPECT_EQ(pg->SubsetBlocks(graph.NumPoses()).size(), graph.edges.size());
+}
+
+// The subset reaches the linear solver: with every edge in it the
+// preconditioner is the whole normal matrix and CG needs about one
+// iteration per step, far fewer than with the chain alone.
+TEST(RunMethod, AWiderSubsetNeedsFewerConjugateGradientIterations) {
+  SyntheticGraphOptions options;
+  options.num_poses = 300;
+  PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  OutlierOptions outliers;
+  outliers.fraction = 0.3;
+  std::string error;
+  ASSERT_TRUE(AddOutlierLoopClosures(outliers, &graph, &error)) << error;
+  Trajectory start;
+  ASSERT_TRUE(ChainOdometry(graph, &start, &error)) << error;
+  RunOptions run;
+  run.method = PoseGraphMethod::kAsker;
+  run.linear_solver_type = ceres::CGNR;
+  run.preconditioner_type = ceres::SUBSET;
+  run.eta = 0.01;
+  run.max_num_iterations = 10;
+  run.subset_max_index_gap = 1;
+  RunResult chain, all;
+  ASSERT_TRUE(RunMethod(graph, start, run, &chain, &error)) << error;
+  run.subset_max_index_gap = graph.NumPoses();
+  ASSERT_TRUE(RunMethod(graph, start, run, &all, &error)) << error;
+  EXPECT_EQ(all.step_linear_solver_used, "native");
+  ASSERT_GT(all.summary.num_linear_solves, 0);
+  EXPECT_LE(all.summary.num_linear_solver_iterations, 2 * all.summary.num_linear_solves);
+  EXPECT_LT(4 * all.summary.num_linear_solver_iterations,
+            chain.summary.num_linear_solver_iterations);
 }
 
 TEST(PoseGraphProblem, ResidualsAtTheTruthAreTheMeasurementNoise) {

@@ -47,9 +47,14 @@ DEFINE_string(linear_solver, "sparse_normal_cholesky",
 DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
               "A ceres::SparseLinearAlgebraLibraryType: suite_sparse, eigen_sparse, cx_sparse.");
 DEFINE_string(preconditioner, "subset",
-              "A ceres::PreconditionerType for cgnr: subset (the default: the odometry edges, a "
-              "chain a sparse Cholesky factors without fill-in), jacobi or identity. Measured "
-              "in docs/POSE_GRAPH.md: subset needs fewer iterations than jacobi.");
+              "A ceres::PreconditionerType for cgnr: subset (the default: the odometry edges "
+              "and the edges spanning at most --subset_max_index_gap poses), jacobi or "
+              "identity. Measured in docs/POSE_GRAPH.md: subset needs fewer iterations than "
+              "jacobi.");
+DEFINE_int32(subset_max_index_gap, 100,
+             "SUBSET preconditioner: edges joining poses at most this many apart in the "
+             "graph's order join the odometry chain in the subset (1: the chain alone). "
+             "Measured in docs/POSE_GRAPH.md, \"Local edges in the SUBSET preconditioner\".");
 DEFINE_int32(max_linear_solver_iterations, 500, "CGNR's iteration limit per step.");
 DEFINE_double(eta, 0.01,
               "CGNR's forcing term: CG stops at a residual below eta times the right-hand "
@@ -95,6 +100,17 @@ namespace {
 int Fail(const std::string& message) {
   std::cerr << "pose_graph_solver: " << message << "\n";
   return 1;
+}
+
+// Linear-solver iterations of the whole run (CG iterations under CGNR): the
+// library's count for its methods, the sum over Ceres' iterations otherwise
+// (one of the two summaries is left default by RunMethod).
+int LinearSolverIterations(const RunResult& result) {
+  int total = result.summary.num_linear_solver_iterations;
+  for (const ceres::IterationSummary& it : result.ceres_summary.iterations) {
+    total += it.linear_solver_iterations;
+  }
+  return total;
 }
 
 std::string JsonString(const std::string& s) {
@@ -152,6 +168,8 @@ int Main() {
     return Fail("--max_linear_solver_iterations must be ≥ 1");
   }
   run.max_linear_solver_iterations = FLAGS_max_linear_solver_iterations;
+  if (FLAGS_subset_max_index_gap < 0) return Fail("--subset_max_index_gap must be ≥ 0");
+  run.subset_max_index_gap = FLAGS_subset_max_index_gap;
   if (!(FLAGS_eta > 0.0 && FLAGS_eta < 1.0)) return Fail("--eta must be in (0, 1)");
   run.eta = FLAGS_eta;
   run.dynamic_sparsity = FLAGS_dynamic_sparsity;
@@ -306,6 +324,8 @@ int Main() {
        << ", \"sparse_linear_algebra_library\": "
        << JsonString(FLAGS_sparse_linear_algebra_library)
        << ", \"preconditioner\": " << JsonString(FLAGS_preconditioner)
+       << ", \"subset_max_index_gap\": " << FLAGS_subset_max_index_gap
+       << ", \"linear_solver_iterations\": " << LinearSolverIterations(result)
        << ", \"dynamic_sparsity\": " << (FLAGS_dynamic_sparsity ? "true" : "false")
        << ", \"step_linear_solver_used\": " << JsonString(result.step_linear_solver_used)
        << ", \"threshold_rule\": " << JsonString(FLAGS_threshold_rule)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "ceres/manifold.h"
@@ -140,6 +141,7 @@ std::unique_ptr<PoseGraphProblem> PoseGraphProblem::Create(const PoseGraph& grap
         pg.orientation(e.to)));
     pg.is_robust_.push_back(robust && loss != nullptr);
     pg.is_odometry_.push_back(e.is_odometry);
+    pg.index_gaps_.push_back(std::abs(e.to - e.from));
   }
   for (int k = 0; k < n; ++k) {
     if (!added[k] || !(k == 0 || graph.is_fixed[k])) continue;
@@ -153,6 +155,14 @@ std::vector<ceres::ResidualBlockId> PoseGraphProblem::OdometryBlocks() const {
   std::vector<ceres::ResidualBlockId> blocks;
   for (size_t e = 0; e < residual_blocks_.size(); ++e) {
     if (is_odometry_[e]) blocks.push_back(residual_blocks_[e]);
+  }
+  return blocks;
+}
+
+std::vector<ceres::ResidualBlockId> PoseGraphProblem::SubsetBlocks(int max_index_gap) const {
+  std::vector<ceres::ResidualBlockId> blocks;
+  for (size_t e = 0; e < residual_blocks_.size(); ++e) {
+    if (is_odometry_[e] || index_gaps_[e] <= max_index_gap) blocks.push_back(residual_blocks_[e]);
   }
   return blocks;
 }

@@ -99,6 +99,13 @@ class PoseGraphProblem {
   // The blocks of the odometry edges (pose k−1 to pose k): a spanning chain
   // without fill-in, the subset a SUBSET preconditioner can factor cheaply.
   std::vector<ceres::ResidualBlockId> OdometryBlocks() const;
+  // The SUBSET preconditioner's blocks: the odometry edges and every other
+  // edge whose poses are at most max_index_gap apart in the graph's order
+  // (0 or 1: the odometry chain alone). Such local edges give the factor a
+  // band of at most max_index_gap poses, while the outliers the literature
+  // adds join random pairs and so mostly stay out (docs/POSE_GRAPH.md,
+  // "Local edges in the SUBSET preconditioner").
+  std::vector<ceres::ResidualBlockId> SubsetBlocks(int max_index_gap) const;
   double tau() const { return tau_; }
 
   // The current parameters as a trajectory (quaternions normalised).
@@ -122,6 +129,8 @@ class PoseGraphProblem {
   std::vector<ceres::ResidualBlockId> residual_blocks_;
   std::vector<bool> is_robust_;
   std::vector<bool> is_odometry_;
+  // |from − to| of each edge, in poses.
+  std::vector<int> index_gaps_;
 };
 
 }  // namespace pose_graph

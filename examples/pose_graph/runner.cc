@@ -56,8 +56,8 @@ void SetLinearAlgebra(const RunOptions& options, PoseGraphProblem* pg, ceres::So
   s->dynamic_sparsity = options.dynamic_sparsity;
   s->num_threads = options.num_threads;
   if (options.preconditioner_type == ceres::SUBSET) {
-    const std::vector<ceres::ResidualBlockId> odometry = pg->OdometryBlocks();
-    s->residual_blocks_for_subset_preconditioner.insert(odometry.begin(), odometry.end());
+    const std::vector<ceres::ResidualBlockId> subset = pg->SubsetBlocks(options.subset_max_index_gap);
+    s->residual_blocks_for_subset_preconditioner.insert(subset.begin(), subset.end());
   }
 }
 

@@ -42,8 +42,9 @@ struct RunOptions {
   RobustEdges robust_edges = RobustEdges::kLoopClosures;
   // The linear algebra of every step (docs/POSE_GRAPH.md, "Linear solver
   // for large graphs", for what was measured). With CGNR and
-  // preconditioner SUBSET the subset is the odometry edges: a chain, whose
-  // normal matrix a sparse Cholesky factors without fill-in.
+  // preconditioner SUBSET the subset is the odometry edges (a chain, whose
+  // normal matrix a sparse Cholesky factors without fill-in) and the edges
+  // spanning at most subset_max_index_gap poses (PoseGraphProblem::SubsetBlocks).
   ceres::LinearSolverType linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::SparseLinearAlgebraLibraryType sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   ceres::PreconditionerType preconditioner_type = ceres::JACOBI;
@@ -51,6 +52,10 @@ struct RunOptions {
   // when its residual is below eta times the right-hand side's (Ceres'
   // default 0.1).
   int max_linear_solver_iterations = 500;
+  // Edges joining poses at most this far apart in the graph's order join the
+  // odometry in the SUBSET preconditioner; 1 keeps the chain alone. 100:
+  // docs/POSE_GRAPH.md, "Local edges in the SUBSET preconditioner".
+  int subset_max_index_gap = 100;
   double eta = 0.1;
   // Solver::Options::dynamic_sparsity (SPARSE_NORMAL_CHOLESKY): the
   // factorisation's pattern is recomputed every iteration from the entries

@@ -175,6 +175,7 @@ def optimize_pose_graph(
     threshold_rule: str = ...,
     callback: Optional[Callable[[Dict[str, Any]], Any]] = ...,
     sparse_linear_algebra_library: str = ...,
+    subset_max_index_gap: int = ...,
 ) -> Bunch: ...
 def synthetic_pose_graph(
     dimension: int = ...,

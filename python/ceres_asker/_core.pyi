@@ -90,7 +90,8 @@ def optimize_pose_graph(graph: Dict[str, Any], initial: Any, method: str,
                         dynamic_sparsity: bool = ...,
                         threshold_rule: str = ...,
                         callback: Any = ...,
-                        sparse_linear_algebra_library: str = ...) -> Dict[str, Any]: ...
+                        sparse_linear_algebra_library: str = ...,
+                        subset_max_index_gap: int = ...) -> Dict[str, Any]: ...
 def synthetic_pose_graph(dimension: int, num_poses: int, seed: int,
                          outlier_fraction: float, outlier_model: str,
                          outlier_seed: int) -> Tuple[Dict[str, Any], Any]: ...

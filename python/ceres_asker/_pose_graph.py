@@ -10,6 +10,7 @@ import numpy as np
 
 from . import _core
 from ._types import (STEP_LINEAR_SOLVERS, Bunch, check_callback, check_choice, check_name,
+                     check_nonnegative_int,
                      check_positive_int, check_readable_file,
                      check_writable_dir, finish, make_summary)
 
@@ -68,7 +69,8 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
                         eta: float = 0.1, dynamic_sparsity: bool = False,
                         threshold_rule: str = "chi2_99",
                         callback: Optional[Callable[[dict], Any]] = None,
-                        sparse_linear_algebra_library: str = "SUITE_SPARSE") -> Bunch:
+                        sparse_linear_algebra_library: str = "SUITE_SPARSE",
+                        subset_max_index_gap: int = 100) -> Bunch:
     """Robust pose-graph optimisation, as the C++ pose_graph_solver runs it
     (examples/pose_graph/runner.h): pose 0 (and every FIX pose) held,
     whitened residuals, the smooth truncated kernel at τ = √χ²_dof(0.99) on
@@ -92,8 +94,8 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         docs/POSE_GRAPH.md (from the start's largest robust residual).
     preconditioner : str
         A Ceres preconditioner type for 'CGNR' ('JACOBI', the default;
-        'SUBSET': the odometry edges, a chain a sparse Cholesky factors
-        without fill-in; 'IDENTITY'); 'ITERATIVE_SCHUR' takes 'IDENTITY',
+        'SUBSET': the odometry edges and the edges spanning at most
+        `subset_max_index_gap` poses; 'IDENTITY'); 'ITERATIVE_SCHUR' takes 'IDENTITY',
         'JACOBI', 'SCHUR_JACOBI', 'CLUSTER_JACOBI', 'CLUSTER_TRIDIAGONAL'.
         Ignored by the direct solvers. Another combination is a ValueError
         (Ceres would abort the process on some).
@@ -102,6 +104,11 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         (Options::step_linear_solver; 'native' falls back to 'ceres' where it
         does not apply). The result's ``step_linear_solver_used`` says which
         ran ('ceres' for the Ceres baselines).
+    subset_max_index_gap : int >= 0
+        For 'SUBSET': edges joining poses at most this many apart in the
+        graph's order join the odometry chain in the preconditioner (1: the
+        chain alone; docs/POSE_GRAPH.md, "Local edges in the SUBSET
+        preconditioner").
     max_linear_solver_iterations : int >= 1, eta : float in (0, 1)
         CGNR's limits (Ceres' Solver::Options of those names): CG stops when
         its residual is below eta times the right-hand side's.
@@ -151,6 +158,8 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
     check_choice("threshold_rule", threshold_rule, ("chi2_99", "convex_chi2_99", "tls_chi2_99"))
     max_linear_solver_iterations = check_positive_int(
         "max_linear_solver_iterations", max_linear_solver_iterations)
+    subset_max_index_gap = check_nonnegative_int("subset_max_index_gap",
+                                                 subset_max_index_gap)
     if not (isinstance(eta, (int, float, np.floating)) and 0 < eta < 1):
         raise ValueError(f"`eta` must be in (0, 1); got {eta!r}.")
     g = dict(graph)
@@ -171,7 +180,8 @@ def optimize_pose_graph(graph: Any, initial: Union[str, Any] = "odometry",
         eta=float(eta), dynamic_sparsity=bool(dynamic_sparsity),
         threshold_rule=threshold_rule, callback=check_callback(callback),
         sparse_linear_algebra_library=check_name("sparse_linear_algebra_library",
-                                                 sparse_linear_algebra_library))
+                                                 sparse_linear_algebra_library),
+        subset_max_index_gap=subset_max_index_gap)
     return _result(raw)
 
 

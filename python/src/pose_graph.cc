@@ -313,7 +313,8 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
                            bool dynamic_sparsity,
                            const std::string& threshold_rule,
                            py::object callback,
-                           const std::string& sparse_linear_algebra_library) {
+                           const std::string& sparse_linear_algebra_library,
+                           int subset_max_index_gap) {
   const pg::PoseGraph graph = GraphFromDict(graph_dict);
   const pg::Trajectory initial = TrajectoryFromArray(
       graph.dimension, initial_array, graph.NumPoses(), "initial");
@@ -347,6 +348,11 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
                       /*subset=*/true);
   options.step_linear_solver = StepLinearSolverFromName(step_linear_solver);
   options.max_linear_solver_iterations = max_linear_solver_iterations;
+  if (subset_max_index_gap < 0) {
+    ThrowValueError("`subset_max_index_gap` must be >= 0; got " +
+                    std::to_string(subset_max_index_gap));
+  }
+  options.subset_max_index_gap = subset_max_index_gap;
   options.eta = eta;
   options.dynamic_sparsity = dynamic_sparsity;
   options.max_num_iterations = max_iterations;
@@ -435,7 +441,8 @@ void RegisterPoseGraph(py::module_& m) {
         py::arg("max_linear_solver_iterations") = 500, py::arg("eta") = 0.1,
         py::arg("dynamic_sparsity") = false,
         py::arg("threshold_rule") = "chi2_99", py::arg("callback") = py::none(),
-        py::arg("sparse_linear_algebra_library") = "SUITE_SPARSE");
+        py::arg("sparse_linear_algebra_library") = "SUITE_SPARSE",
+        py::arg("subset_max_index_gap") = pg::RunOptions().subset_max_index_gap);
   m.def("synthetic_pose_graph", &SyntheticGraph, py::arg("dimension"),
         py::arg("num_poses"), py::arg("seed"), py::arg("outlier_fraction"),
         py::arg("outlier_model"), py::arg("outlier_seed"));

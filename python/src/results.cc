@@ -69,6 +69,7 @@ py::dict SummaryDict(const ceres_asker::Summary& s) {
   d["num_cooperative_steps"] = s.num_cooperative_steps;
   d["num_restoration_steps"] = s.num_restoration_steps;
   d["num_rejected_steps"] = s.num_rejected_steps;
+  d["num_linear_solver_iterations"] = s.num_linear_solver_iterations;
   d["graduation_end_iteration"] = s.graduation_end_iteration;
   d["step_linear_solver_used"] =
       ceres_asker::StepLinearSolverToString(s.step_linear_solver_used);
@@ -103,6 +104,11 @@ py::dict SummaryDict(const ceres::Solver::Summary& s) {
   d["num_cooperative_steps"] = 0;
   d["num_restoration_steps"] = 0;
   d["num_rejected_steps"] = s.num_unsuccessful_steps;
+  int linear_solver_iterations = 0;
+  for (const ceres::IterationSummary& it : s.iterations) {
+    linear_solver_iterations += it.linear_solver_iterations;
+  }
+  d["num_linear_solver_iterations"] = linear_solver_iterations;
   d["graduation_end_iteration"] = -1;
   d["step_linear_solver_used"] = "ceres";
   d["linear_solver_type"] = ceres::LinearSolverTypeToString(s.linear_solver_type_given);

@@ -140,6 +140,26 @@ def test_pose_graph_cgnr_subset_agrees_with_the_direct_solver(graph, method):
     assert r.cost == pytest.approx(ref["cost"], rel=1e-12)
 
 
+def test_pose_graph_subset_max_index_gap(graph):
+    """The SUBSET preconditioner's local edges (subset_max_index_gap): with
+    every edge in the subset CG needs far fewer iterations than with the
+    odometry chain alone, and the default is the C++ runner's."""
+    kw = dict(linear_solver="CGNR", preconditioner="SUBSET", eta=0.01, max_iterations=10)
+    chain = ceres_asker.optimize_pose_graph(graph, subset_max_index_gap=1, **kw)
+    every = ceres_asker.optimize_pose_graph(graph, subset_max_index_gap=10**6, **kw)
+    assert every.summary.num_linear_solver_iterations > 0
+    assert (4 * every.summary.num_linear_solver_iterations
+            < chain.summary.num_linear_solver_iterations)
+    # the default gap, without naming it, is the C++ runner's (RunOptions)
+    default = ceres_asker.optimize_pose_graph(graph, linear_solver="CGNR",
+                                              preconditioner="SUBSET", eta=0.01)
+    ref = pg_reference(graph, "asker", "CGNR", preconditioner="SUBSET", eta=0.01)
+    assert default.cost == ref["cost"]
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="`subset_max_index_gap` must be an integer >= 0"):
+            ceres_asker.optimize_pose_graph(graph, subset_max_index_gap=bad, **kw)
+
+
 def test_pose_graph_step_linear_solver_and_its_summary(graph):
     native = ceres_asker.optimize_pose_graph(graph)
     ceres = ceres_asker.optimize_pose_graph(graph, step_linear_solver="ceres")
