@@ -480,16 +480,23 @@ TEST(RunMethod, CgnrWithTheSubsetReachesTheSparseCholeskyOptimum) {
   }
 }
 
+// A generated walk with the literature's outliers added (uniform, seed 1).
+PoseGraph WalkWithOutliers(int num_poses, double fraction) {
+  SyntheticGraphOptions options;
+  options.num_poses = num_poses;
+  PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  OutlierOptions outliers;
+  outliers.fraction = fraction;
+  std::string error;
+  EXPECT_TRUE(AddOutlierLoopClosures(outliers, &graph, &error)) << error;
+  return graph;
+}
+
 // The SUBSET preconditioner's blocks: the odometry and exactly the edges
 // spanning at most the gap, outliers included when they are that short.
 TEST(PoseGraphProblem, SubsetBlocksAreTheOdometryAndTheEdgesWithinTheGap) {
-  SyntheticGraphOptions options;
-  options.num_poses = 300;
-  PoseGraph graph = MakeSyntheticGraph(options, nullptr);
-  OutlierOptions outliers;
-  outliers.fraction = 0.5;
+  const PoseGraph graph = WalkWithOutliers(300, 0.5);
   std::string error;
-  ASSERT_TRUE(AddOutlierLoopClosures(outliers, &graph, &error)) << error;
   auto pg = PoseGraphProblem::Create(graph, graph.vertices, Kernel::kSmoothTruncated,
                                      RobustEdges::kLoopClosures, &error);
   ASSERT_NE(pg, nullptr) << error;
@@ -514,13 +521,8 @@ TEST(PoseGraphProblem, SubsetBlocksAreTheOdometryAndTheEdgesWithinTheGap) {
 // preconditioner is the whole normal matrix and CG needs about one
 // iteration per step, far fewer than with the chain alone.
 TEST(RunMethod, AWiderSubsetNeedsFewerConjugateGradientIterations) {
-  SyntheticGraphOptions options;
-  options.num_poses = 300;
-  PoseGraph graph = MakeSyntheticGraph(options, nullptr);
-  OutlierOptions outliers;
-  outliers.fraction = 0.3;
+  const PoseGraph graph = WalkWithOutliers(300, 0.3);
   std::string error;
-  ASSERT_TRUE(AddOutlierLoopClosures(outliers, &graph, &error)) << error;
   Trajectory start;
   ASSERT_TRUE(ChainOdometry(graph, &start, &error)) << error;
   RunOptions run;
