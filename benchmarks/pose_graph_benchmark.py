@@ -318,6 +318,8 @@ def linear_solver_study(args, runner, root):
             f.append(f"--preconditioner={preconditioner}")
         if eta:
             f.append(f"--eta={eta}")
+        if linear == "cgnr":
+            f.append(f"--subset_max_index_gap={args.subset_max_index_gap}")
         return f
 
     jobs = [(d, fr, m, so, se) for d in datasets for fr in fractions for m in methods
@@ -560,7 +562,12 @@ def main():
     parser.add_argument("--num_threads", type=int, default=1)
     parser.add_argument("--linear_solver", default="sparse_normal_cholesky")
     parser.add_argument("--preconditioner", default="subset",
-                        help="for cgnr: subset (the odometry chain) or jacobi")
+                        help="for cgnr: subset (the odometry chain and the edges spanning at "
+                        "most --subset_max_index_gap poses) or jacobi")
+    parser.add_argument("--subset_max_index_gap", type=int, default=100,
+                        help="for cgnr + subset (pose_graph_solver --subset_max_index_gap; "
+                        "1: the chain alone). Passed with every cgnr run, so that cached runs "
+                        "of another subset are not taken for these")
     parser.add_argument("--eta", default="0.01", help="for cgnr: the forcing term")
     parser.add_argument("--dynamic_sparsity", action="store_true",
                         help="sparse_normal_cholesky with dynamic_sparsity; ceres_asker's steps "
@@ -640,7 +647,8 @@ def main():
     gtsam_seeds = [int(x) for x in args.gtsam_seeds.split(",")] if args.gtsam_seeds else None
     common = run_limits(args)
     if args.linear_solver == "cgnr":
-        common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}"]
+        common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}",
+                   f"--subset_max_index_gap={args.subset_max_index_gap}"]
     if args.threshold_rule != "chi2_99":
         common.append(f"--threshold_rule={args.threshold_rule}")
     # Only when set, so the cache keys of earlier runs stay valid.
@@ -743,7 +751,7 @@ def main():
     out.append(f"- command: `{cmd}`")
     out.append(f"- machine: {cpu_model()}, `nproc` = {os.cpu_count()}; threads per run: "
                f"{args.num_threads}; linear solver: {args.linear_solver}"
-               + (f" ({args.preconditioner}, eta {args.eta})" if args.linear_solver == "cgnr"
+               + (f" ({args.preconditioner}, gap {args.subset_max_index_gap}, eta {args.eta})" if args.linear_solver == "cgnr"
                   else "")
                + (" with dynamic_sparsity" if args.dynamic_sparsity else "")
                + f"; kernel threshold: {args.threshold_rule}"
