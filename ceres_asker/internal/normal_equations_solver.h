@@ -179,13 +179,13 @@ class NormalEquationsSolver {
   // pattern and CHOLMOD solver (in the constructor), the assembly of its
   // matrix from the subset's rows and the damping, and y = M⁻¹ x.
   void BuildSubsetStructure();
+  // Adds the pairs of reduced blocks of residual block b to the sorted,
+  // unique block rows of each block column (the upper triangle).
+  void AddRowPairs(const ResidualBlock& b, std::vector<std::vector<int>>* column_rows) const;
   // The sorted block rows of each reduced block column (diagonal last; the
   // lists are released) into the CSR-by-column block pattern, each block's
   // row offset in its column and the scalar CSC column pointers: the layout
   // of ReducedSystemStructure.
-  // Adds the pairs of reduced blocks of residual block b to the sorted,
-  // unique block rows of each block column (the upper triangle).
-  void AddRowPairs(const ResidualBlock& b, std::vector<std::vector<int>>* column_rows) const;
   void CompressBlockPattern(std::vector<std::vector<int>>* column_rows,
                             std::vector<int>* col_start, std::vector<int>* rows,
                             std::vector<int>* row_offset, std::vector<int>* colptr) const;

@@ -102,17 +102,6 @@ int Fail(const std::string& message) {
   return 1;
 }
 
-// Linear-solver iterations of the whole run (CG iterations under CGNR): the
-// library's count for its methods, the sum over Ceres' iterations otherwise
-// (one of the two summaries is left default by RunMethod).
-int LinearSolverIterations(const RunResult& result) {
-  int total = result.summary.num_linear_solver_iterations;
-  for (const ceres::IterationSummary& it : result.ceres_summary.iterations) {
-    total += it.linear_solver_iterations;
-  }
-  return total;
-}
-
 std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
@@ -325,7 +314,7 @@ int Main() {
        << JsonString(FLAGS_sparse_linear_algebra_library)
        << ", \"preconditioner\": " << JsonString(FLAGS_preconditioner)
        << ", \"subset_max_index_gap\": " << FLAGS_subset_max_index_gap
-       << ", \"linear_solver_iterations\": " << LinearSolverIterations(result)
+       << ", \"linear_solver_iterations\": " << result.linear_solver_iterations
        << ", \"dynamic_sparsity\": " << (FLAGS_dynamic_sparsity ? "true" : "false")
        << ", \"step_linear_solver_used\": " << JsonString(result.step_linear_solver_used)
        << ", \"threshold_rule\": " << JsonString(FLAGS_threshold_rule)

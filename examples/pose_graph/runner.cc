@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <string>
 #include <unordered_map>
 
 #include "ceres/solver.h"
@@ -93,6 +94,11 @@ bool StringToPoseGraphMethod(const std::string& name, PoseGraphMethod* method) {
 
 bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptions& options,
                RunResult* result, std::string* error) {
+  if (options.subset_max_index_gap < 0) {
+    *error = "RunOptions: subset_max_index_gap must be >= 0; got " +
+             std::to_string(options.subset_max_index_gap);
+    return false;
+  }
   auto pg = PoseGraphProblem::Create(graph, initial, KernelOf(options.method),
                                      options.robust_edges, options.threshold_rule, error);
   if (pg == nullptr) return false;
@@ -115,6 +121,9 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     r.initial_cost = summary.initial_cost;
     r.final_cost = summary.final_cost;
     r.num_iterations = static_cast<int>(summary.iterations.size()) - 1;
+    for (const ceres::IterationSummary& it : summary.iterations) {
+      r.linear_solver_iterations += it.linear_solver_iterations;
+    }
     r.termination_type = summary.termination_type;
     r.message = summary.message;
     r.brief_report = summary.BriefReport();
@@ -172,6 +181,7 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
     r.initial_cost = summary.initial_cost;
     r.final_cost = summary.final_cost;
     r.num_iterations = static_cast<int>(summary.iterations.size()) - 1;
+    r.linear_solver_iterations = summary.num_linear_solver_iterations;
     r.termination_type = summary.termination_type;
     r.message = summary.message;
     r.brief_report = summary.BriefReport();

@@ -100,6 +100,8 @@ struct RunResult {
   double initial_cost = 0.0;
   double final_cost = 0.0;
   int num_iterations = 0;
+  // Linear-solver iterations of the whole run (CG iterations under CGNR).
+  int linear_solver_iterations = 0;
   ceres::TerminationType termination_type = ceres::FAILURE;
   std::string message;
   std::string brief_report;

@@ -348,10 +348,6 @@ py::dict OptimizePoseGraph(const py::dict& graph_dict,
                       /*subset=*/true);
   options.step_linear_solver = StepLinearSolverFromName(step_linear_solver);
   options.max_linear_solver_iterations = max_linear_solver_iterations;
-  if (subset_max_index_gap < 0) {
-    ThrowValueError("`subset_max_index_gap` must be >= 0; got " +
-                    std::to_string(subset_max_index_gap));
-  }
   options.subset_max_index_gap = subset_max_index_gap;
   options.eta = eta;
   options.dynamic_sparsity = dynamic_sparsity;
