@@ -430,6 +430,34 @@ TEST(RunMethod, HoldStartWidthSetsAskersInitialScale) {
   EXPECT_FALSE(RunMethod(graph, graph.vertices, run, &result, &error));
 }
 
+// RunOptions::asker_initial_weight_floor reaches ASKER: from the chained
+// start of a 3-D walk (loop closures far beyond the widened kernel) the
+// default floor raises scales, a floor of 0 raises none, and a value the
+// library refuses is an error naming it.
+TEST(RunMethod, InitialWeightFloorReachesAsker) {
+  SyntheticGraphOptions options;
+  options.dimension = 3;
+  options.num_poses = 200;
+  const PoseGraph graph = MakeSyntheticGraph(options, nullptr);
+  Trajectory start;
+  std::string error;
+  ASSERT_TRUE(ChainOdometry(graph, &start, &error)) << error;
+  RunOptions run;
+  run.method = PoseGraphMethod::kAsker;
+  run.max_num_iterations = 1;
+  RunResult result;
+  ASSERT_TRUE(RunMethod(graph, start, run, &result, &error)) << error;
+  EXPECT_DOUBLE_EQ(result.initial_weight_floor, Options().initial_weight_floor);
+  EXPECT_GT(result.summary.num_raised_initial_scales, 0);
+  run.asker_initial_weight_floor = 0.0;
+  ASSERT_TRUE(RunMethod(graph, start, run, &result, &error)) << error;
+  EXPECT_EQ(result.initial_weight_floor, 0.0);
+  EXPECT_EQ(result.summary.num_raised_initial_scales, 0);
+  run.asker_initial_weight_floor = 1.5;
+  EXPECT_FALSE(RunMethod(graph, start, run, &result, &error));
+  EXPECT_NE(error.find("initial_weight_floor"), std::string::npos) << error;
+}
+
 TEST(PoseGraphProblem, OdometryBlocksAreTheChainBetweenConsecutiveIds) {
   SyntheticGraphOptions options;
   options.num_poses = 200;

@@ -90,6 +90,9 @@ DEFINE_bool(hold_start_width, false,
             "ASKER: lower s0 so that the graduation starts at the chi2_99 rule's width "
             "(1 + s0^2) tau whatever --threshold_rule says; s0 of the chi2_99 rule is "
             "--initial_scale (> 0) or the library's default.");
+DEFINE_double(initial_weight_floor, -1.0,
+              "ASKER's Options::initial_weight_floor in [0, 1); negative = the library's "
+              "default (0.5). 0 starts every scale at s0 (the paper).");
 DEFINE_bool(progress, false, "Print the solver's progress.");
 DEFINE_bool(full_report, false, "Print the solver's full report.");
 
@@ -183,6 +186,7 @@ int Main() {
     return Fail("--hold_start_width needs --initial_scale >= 0");
   }
   run.asker_hold_start_width = FLAGS_hold_start_width;
+  run.asker_initial_weight_floor = FLAGS_initial_weight_floor;
   run.progress_to_stdout = FLAGS_progress;
   run.full_report = FLAGS_full_report;
 
@@ -320,6 +324,7 @@ int Main() {
        << ", \"threshold_rule\": " << JsonString(FLAGS_threshold_rule)
        << ", \"hold_start_width\": " << (FLAGS_hold_start_width ? "true" : "false")
        << ", \"initial_scale\": " << result.initial_scale
+       << ", \"initial_weight_floor\": " << result.initial_weight_floor
        << ", \"reference_time\": " << reference_time << "}";
   std::cout << "RESULT " << json.str() << "\n";
   return 0;

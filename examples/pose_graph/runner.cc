@@ -165,6 +165,10 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
       o.initial_scale = HeldStartWidthScale(options.threshold_rule, o.initial_scale);
     }
     r.initial_scale = o.initial_scale;
+    if (options.asker_initial_weight_floor >= 0.0) {
+      o.initial_weight_floor = options.asker_initial_weight_floor;
+    }
+    r.initial_weight_floor = o.initial_weight_floor;
     o.max_num_iterations = options.max_num_iterations;
     o.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
     o.minimizer_progress_to_stdout = options.progress_to_stdout;

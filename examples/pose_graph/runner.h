@@ -82,6 +82,10 @@ struct RunOptions {
   // then changes the end of the graduation only, not its start. Not with a
   // negative asker_initial_scale (that rule sets the start from the data).
   bool asker_hold_start_width = false;
+  // ASKER's Options::initial_weight_floor; negative keeps the library's
+  // default (½). Measured on M3500 and on intel at 90 % in
+  // docs/POSE_GRAPH.md ("Targets of the issue"): a trade-off, kept at ½.
+  double asker_initial_weight_floor = -1.0;
   bool progress_to_stdout = false;
   // Print the solver's full report to stdout.
   bool full_report = false;
@@ -111,6 +115,8 @@ struct RunResult {
   std::string step_linear_solver_used;
   // ceres_asker's methods: the Options::initial_scale (s₀) they ran with.
   double initial_scale = 0.0;
+  // ... and the Options::initial_weight_floor (ASKER's only).
+  double initial_weight_floor = 0.0;
   // Per edge: kept as an inlier. For ceres_asker's methods a robust edge is
   // kept when its final IRLS weight (Summary::robust_blocks[k].weight) is
   // > 0, i.e. ‖r‖ < τ; for the Ceres baselines, whose Summary has no weights,
