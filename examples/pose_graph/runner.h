@@ -115,7 +115,8 @@ struct RunResult {
   std::string step_linear_solver_used;
   // ceres_asker's methods: the Options::initial_scale (s₀) they ran with.
   double initial_scale = 0.0;
-  // ... and the Options::initial_weight_floor (ASKER's only).
+  // ... and the Options::initial_weight_floor they ran with (only ASKER
+  // reads it; reported for every library method, as initial_scale is).
   double initial_weight_floor = 0.0;
   // Per edge: kept as an inlier. For ceres_asker's methods a robust edge is
   // kept when its final IRLS weight (Summary::robust_blocks[k].weight) is
