@@ -12,6 +12,14 @@ around them is kept).
 
 A dataset is a g2o file's name in --data_dir, synthetic_2d / synthetic_3d
 (the generated city walks, 400 poses), or synthetic_2d:N for one of N poses.
+With --linear_solver=auto each dataset gets the linear solver the page
+advises for its size (sparse Cholesky below 2 500 poses, CGNR with the
+SUBSET preconditioner from there), so that small and large graphs go in
+one matrix from one command; the page's generated block is:
+
+  build/python-venv/bin/python benchmarks/pose_graph_benchmark.py \
+      --build_dir=build --linear_solver=auto --gtsam_max_time=60 --max_time=30 \
+      --datasets=synthetic_2d,synthetic_3d,intel,MITb,FR079,M3500,sphere2500,parking-garage
 
 --study=linear_solvers measures instead what the linear solver costs on
 large graphs: --study_methods x --study_solvers x --datasets x --fractions
@@ -99,11 +107,35 @@ def read_keyed_jsonl(path):
     return out
 
 
-def run_limits(args):
-    """The flags every solver run of the benchmark carries."""
-    return [f"--num_threads={args.num_threads}", f"--linear_solver={args.linear_solver}",
+def run_limits(args, linear_solver=None):
+    """The flags every solver run of the benchmark carries (linear_solver:
+    instead of --linear_solver's, which may be "auto")."""
+    return [f"--num_threads={args.num_threads}",
+            f"--linear_solver={linear_solver or args.linear_solver}",
             f"--max_num_iterations={args.max_num_iterations}",
             f"--max_solver_time_in_seconds={args.max_time}"]
+
+
+# --linear_solver=auto: the page's own advice ("Linear solver for large
+# graphs"): sparse Cholesky below this many poses, CGNR with the SUBSET
+# preconditioner from it on, where the outliers' fill-in makes the
+# factorisation the run's cost.
+AUTO_CGNR_MIN_POSES = 2500
+
+
+def matrix_linear_solver(args, num_poses):
+    """The linear solver of a matrix run on a graph of num_poses poses."""
+    if args.linear_solver != "auto":
+        return args.linear_solver
+    return "cgnr" if num_poses >= AUTO_CGNR_MIN_POSES else "sparse_normal_cholesky"
+
+
+def describe_linear_solver(args, linear_solver):
+    """linear_solver as the page states it, with CGNR's settings."""
+    if linear_solver == "cgnr":
+        return (f"cgnr ({args.preconditioner}, gap {args.subset_max_index_gap}, "
+                f"eta {args.eta})")
+    return linear_solver
 
 
 class Runner:
@@ -560,7 +592,10 @@ def main():
     parser.add_argument("--seeds", default="1,2,3")
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--num_threads", type=int, default=1)
-    parser.add_argument("--linear_solver", default="sparse_normal_cholesky")
+    parser.add_argument("--linear_solver", default="sparse_normal_cholesky",
+                        help="pose_graph_solver's, for every run; auto (the matrix only): "
+                        f"sparse_normal_cholesky below {AUTO_CGNR_MIN_POSES} poses and cgnr "
+                        "from there, per dataset, as docs/POSE_GRAPH.md advises")
     parser.add_argument("--preconditioner", default="subset",
                         help="for cgnr: subset (the odometry chain and the edges spanning at "
                         "most --subset_max_index_gap poses) or jacobi")
@@ -614,6 +649,9 @@ def main():
         return
     root = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
     runner = Runner(args)
+    if args.study and args.linear_solver == "auto":
+        sys.exit("pose_graph_benchmark.py: --linear_solver=auto is for the matrix; "
+                 "--study needs an explicit one")
     if args.study == "linear_solvers":
         linear_solver_study(args, runner, root)
         return
@@ -645,19 +683,27 @@ def main():
     models = args.models.split(",")
     seeds = [int(x) for x in args.seeds.split(",")]
     gtsam_seeds = [int(x) for x in args.gtsam_seeds.split(",")] if args.gtsam_seeds else None
-    common = run_limits(args)
-    if args.linear_solver == "cgnr":
-        common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}",
-                   f"--subset_max_index_gap={args.subset_max_index_gap}"]
-    if args.threshold_rule != "chi2_99":
-        common.append(f"--threshold_rule={args.threshold_rule}")
-    # Only when set, so the cache keys of earlier runs stay valid.
-    if args.initial_scale != 0.0:
-        common.append(f"--initial_scale={args.initial_scale}")
-    if args.hold_start_width:
-        common.append("--hold_start_width")
-    if args.dynamic_sparsity:
-        common += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
+    if args.linear_solver == "auto" and args.dynamic_sparsity:
+        sys.exit("pose_graph_benchmark.py: --dynamic_sparsity needs an explicit "
+                 "--linear_solver=sparse_normal_cholesky, not auto")
+
+    def common_flags(linear_solver):
+        """Every run's flags but the dataset's and the run's own. Their order
+        is part of the cache key: kept as it was before --linear_solver=auto."""
+        common = run_limits(args, linear_solver)
+        if linear_solver == "cgnr":
+            common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}",
+                       f"--subset_max_index_gap={args.subset_max_index_gap}"]
+        if args.threshold_rule != "chi2_99":
+            common.append(f"--threshold_rule={args.threshold_rule}")
+        # Only when set, so the cache keys of earlier runs stay valid.
+        if args.initial_scale != 0.0:
+            common.append(f"--initial_scale={args.initial_scale}")
+        if args.hold_start_width:
+            common.append("--hold_start_width")
+        if args.dynamic_sparsity:
+            common += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
+        return common
     img_dir = os.path.join(os.path.dirname(os.path.abspath(args.output)), "img")
     os.makedirs(img_dir, exist_ok=True)
 
@@ -665,6 +711,7 @@ def main():
     rows = {}        # (dataset, fraction, model) -> method -> [results]
     clean_rows = {}  # dataset -> method -> result (no outliers)
     datasets = []
+    solver_of = {}  # dataset -> its runs' linear solver
     for dataset in args.datasets.split(","):
         inp = dataset_input(dataset, args.data_dir)
         path = dataset_file(dataset, args.data_dir)
@@ -675,10 +722,19 @@ def main():
         ref_csv = os.path.join(runner.work, f"{dataset}.reference.csv")
         # The reference always by sparse Cholesky: CGNR's inexact steps stop
         # a little short of the optimum, which would move the yardstick.
-        ref_common = [f for f in common if not f.startswith(("--linear_solver=",
-                                                               "--preconditioner=", "--eta="))]
-        ref = runner.solver_run(inp + ["--method=l2", "--outlier_fraction=0",
-                                       f"--write_reference={ref_csv}"] + ref_common)
+        # (CGNR's --subset_max_index_gap stays in the reference's flags, so
+        # a graph run with CGNR has its reference cached under that key: with
+        # --linear_solver=auto, whose solver is known only from the
+        # reference's pose count, either cached key is taken.)
+        ref_keys = []
+        for linear in ([args.linear_solver] if args.linear_solver != "auto"
+                       else ["sparse_normal_cholesky", "cgnr"]):
+            ref_keys.append(inp + ["--method=l2", "--outlier_fraction=0",
+                                   f"--write_reference={ref_csv}"]
+                            + [f for f in common_flags(linear) if not f.startswith(
+                                ("--linear_solver=", "--preconditioner=", "--eta="))])
+        ref_flags = next((k for k in ref_keys if " ".join(k) in runner.cache), ref_keys[0])
+        ref = runner.solver_run(ref_flags)
         if "error" in ref or not os.path.exists(ref_csv):
             print(f"  {dataset}: no reference, skipped", file=sys.stderr)
             datasets.pop()
@@ -686,6 +742,8 @@ def main():
         print(f"{dataset}: reference cost {ref['reference_cost']}, converged "
               f"{ref['reference_converged']}, extent {ref['extent']:.2f}", flush=True)
         clean_rows[dataset] = {"reference": ref}
+        solver_of[dataset] = matrix_linear_solver(args, ref["num_poses"])
+        common = common_flags(solver_of[dataset])
         for method in methods:
             clean_rows[dataset][method] = runner.solver_run(
                 inp + [f"--method={method}", "--outlier_fraction=0",
@@ -750,9 +808,11 @@ def main():
     out.append("")
     out.append(f"- command: `{cmd}`")
     out.append(f"- machine: {cpu_model()}, `nproc` = {os.cpu_count()}; threads per run: "
-               f"{args.num_threads}; linear solver: {args.linear_solver}"
-               + (f" ({args.preconditioner}, gap {args.subset_max_index_gap}, eta {args.eta})" if args.linear_solver == "cgnr"
-                  else "")
+               f"{args.num_threads}; linear solver: "
+               + (f"auto (sparse_normal_cholesky below {AUTO_CGNR_MIN_POSES} poses, "
+                  f"{describe_linear_solver(args, 'cgnr')} from {AUTO_CGNR_MIN_POSES}; "
+                  "per dataset below)" if args.linear_solver == "auto"
+                  else describe_linear_solver(args, args.linear_solver))
                + (" with dynamic_sparsity" if args.dynamic_sparsity else "")
                + f"; kernel threshold: {args.threshold_rule}"
                + (f"; s0 {args.initial_scale}" if args.initial_scale != 0.0 else "")
@@ -791,7 +851,9 @@ def main():
         out.append(f"### {dataset}")
         out.append("")
         out.append("Per cell: median ATE (m) / success rate / median precision, recall / "
-                   "median time (s); ⏱k = k runs stopped by the time limit (--max_time).")
+                   "median time (s); ⏱k = k runs stopped by the time limit (--max_time)."
+                   + (f" Linear solver: {describe_linear_solver(args, solver_of[dataset])}."
+                      if args.linear_solver == "auto" else ""))
         out.append("")
         out.append("| p | model | " + " | ".join(all_methods) + " |")
         out.append("|---:|---|" + "---|" * len(all_methods))
