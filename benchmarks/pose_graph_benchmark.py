@@ -615,6 +615,10 @@ def main():
                         help="ASKER's s0 lowered so that the graduation starts at the chi2_99 "
                         "rule's width whatever --threshold_rule says "
                         "(pose_graph_solver --hold_start_width)")
+    parser.add_argument("--solver_flags", default="",
+                        help="extra pose_graph_solver flags for every matrix run but the reference's, "
+                        "space-separated (part of the cache key), e.g. "
+                        "--final_phase_from_best=0 for an A/B study with --methods=asker")
     parser.add_argument("--study", default="", help="linear_solvers or timing: see the docstring")
     parser.add_argument("--repeats", type=int, default=3,
                         help="--study=timing: ASKER runs per seed (their median is its time)")
@@ -701,6 +705,7 @@ def main():
             common.append("--hold_start_width")
         if args.dynamic_sparsity:
             common += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
+        common += args.solver_flags.split()
         return common
     img_dir = os.path.join(os.path.dirname(os.path.abspath(args.output)), "img")
     os.makedirs(img_dir, exist_ok=True)
@@ -730,7 +735,8 @@ def main():
             ref_keys.append(inp + ["--method=l2", "--outlier_fraction=0",
                                    f"--write_reference={ref_csv}"]
                             + [f for f in common_flags(linear) if not f.startswith(
-                                ("--linear_solver=", "--preconditioner=", "--eta="))])
+                                ("--linear_solver=", "--preconditioner=", "--eta="))
+                               and f not in args.solver_flags.split()])
         ref_flags = next((k for k in ref_keys if " ".join(k) in runner.cache), ref_keys[0])
         ref = runner.solver_run(ref_flags)
         if "error" in ref or not os.path.exists(ref_csv):

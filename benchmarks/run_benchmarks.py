@@ -131,6 +131,8 @@ def split_method(label):
         return match.group(1), ["--gnc_levels=%d" % levels]
     if label == "asker_floor0":  # every scale at s0 (before initial_weight_floor)
         return "asker", ["--initial_weight_floor=0"]
+    if label == "asker_last":  # the s = 0 phase from the graduation's last iterate
+        return "asker", ["--final_phase_from_best=0"]
     if label == "asker_stationary":  # graduation ends when the filter stalls
         return "asker", ["--graduation_stationary_tolerance=1e-6"]
     return label, []

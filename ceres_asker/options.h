@@ -275,6 +275,18 @@ struct Options {
   /// it to hand the problem to ceres::Solve for the s = 0 part.
   bool stop_after_graduation = false;
 
+  /// When the graduation ends, start the s = 0 phase from the iterate with
+  /// the lowest Ψ seen so far instead of the graduation's last iterate,
+  /// where that one's Ψ is higher (Summary::final_phase_start_iteration
+  /// says which). The graduation can end above a Ψ it has passed: on a
+  /// pose graph at 90 % outliers even above the start's, and
+  /// Levenberg–Marquardt from there stays in that basin
+  /// (docs/POSE_GRAPH.md). The drop-in's ceres::Solve part starts from the
+  /// best iterate in any case. Paper() and Reference() turn it off: both
+  /// run on from the last iterate. Off until the pre-registered study of
+  /// docs/DEFAULT_STUDY.md ("The final phase's start") decides.
+  bool final_phase_from_best_iterate = false;
+
   /// Restoration step, eq. 14–15: γ on an even grid of this many points over
   /// [−restoration_max_gamma, restoration_max_gamma].
   int restoration_grid_size = 21;

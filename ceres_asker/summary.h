@@ -123,6 +123,10 @@ struct Summary {
   /// or the final IRLS iterations); 0 if no block is robust, −1 if the
   /// scales never reached 0.
   int graduation_end_iteration = -1;
+  /// ASKER: the iteration whose iterate the s = 0 phase started from:
+  /// graduation_end_iteration, or an earlier one with a lower Ψ
+  /// (Options::final_phase_from_best_iterate); −1 without an s = 0 phase.
+  int final_phase_start_iteration = -1;
   /// ASKER: robust blocks that started above initial_scale
   /// (Options::initial_weight_floor).
   int num_raised_initial_scales = 0;

@@ -295,13 +295,30 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
 
   // Sets every s_i to 0 for good: the problem is the original one from here
   // on, and the cooperative step is damped IRLS on Ψ (supplement §12).
-  void EndGraduation(int iteration, double* f, double* h, double* lambda_h) {
+  // With Options::final_phase_from_best_iterate the s = 0 phase starts
+  // from the lowest Ψ seen when that is below the current iterate's: the
+  // graduation can end above a Ψ it passed (on a pose graph at 90 %
+  // outliers even above the start's), and Levenberg–Marquardt from there
+  // stays in that basin. False (with FAILURE set) if the best iterate can
+  // no longer be evaluated.
+  bool EndGraduation(int iteration, double* f, double* h, double* lambda_h) {
     scales_held_ = false;
     std::fill(scales_.begin(), scales_.end(), 0.0);
+    summary_->final_phase_start_iteration = iteration;
+    if (options_.final_phase_from_best_iterate && best_cost_ < current_cost_) {
+      // A persistent step solve holds the current point: end it first.
+      step_solver_.Reject();
+      state_ = best_state_;
+      data_.RestoreState(state_);
+      if (!Linearize()) return false;
+      current_cost_ = data_.Cost(data_.squared_norms());
+      summary_->final_phase_start_iteration = best_iteration_;
+    }
     filter_ = Filter(options_.filter_margin);
     Objective(data_.squared_norms(), scales_, f, h);
     *lambda_h = options_.initial_lambda_h;
     summary_->graduation_end_iteration = iteration;
+    return true;
   }
 
   // A block whose kernel, widened to σ0 = 1 + s0², still gives it less
@@ -398,7 +415,10 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     // Graduating: some s_i is not yet 0. Once every s_i is 0 the scales
     // have nothing left to give and ASKER is Levenberg–Marquardt on Ψ.
     bool graduating = h > 0.0;
-    if (!graduating) summary_->graduation_end_iteration = 0;
+    if (!graduating) {
+      summary_->graduation_end_iteration = 0;
+      summary_->final_phase_start_iteration = 0;
+    }
     // The change of f made by the last iteration's step, when that step
     // was a kept cooperative step (a convergence test looks only there).
     bool last_step_kept = false;
@@ -482,7 +502,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
                                "); Psi itself is not minimised yet.");
             return;
           }
-          EndGraduation(t - 1, &f, &h, &lambda_h);
+          if (!EndGraduation(t - 1, &f, &h, &lambda_h)) return;
         }
       }
       IterationRecord record;

@@ -210,6 +210,7 @@ bool Minimizer::Start() {
 bool Minimizer::EndIteration(IterationRecord* record) {
   if (record->cost < best_cost_) {
     best_cost_ = record->cost;
+    best_iteration_ = record->iteration;
     data_.SaveState(&best_state_);
   }
   record->best_cost = best_cost_;

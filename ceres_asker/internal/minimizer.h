@@ -89,6 +89,7 @@ class Minimizer {
   std::vector<double> state_;       // the linearisation point
   std::vector<double> best_state_;  // lowest Ψ so far
   double best_cost_ = 0.0;
+  int best_iteration_ = 0;          // the iteration best_state_ is from
   double current_cost_ = 0.0;      // Ψ at the current iterate
   bool terminated_ = false;
   // Why the run cannot start (set by the constructor; Start() reports it).

@@ -99,6 +99,7 @@ Options Options::Paper() {
   options.final_scale_halvings = 0;
   options.graduation_stationary_tolerance = 0.0;
   options.initial_weight_floor = 0.0;
+  options.final_phase_from_best_iterate = false;
   return options;
 }
 
@@ -111,6 +112,7 @@ Options Options::Reference() {
   options.final_scale_halvings = 0;
   options.graduation_stationary_tolerance = 0.0;
   options.initial_weight_floor = 0.0;
+  options.final_phase_from_best_iterate = false;
   return options;
 }
 

@@ -100,6 +100,10 @@ std::string Summary::FullReport() const {
     }
     if (graduation_end_iteration >= 0) {
       out += Format("%-28s %d\n", "Graduation ended after", graduation_end_iteration);
+      if (final_phase_start_iteration >= 0 &&
+          final_phase_start_iteration != graduation_end_iteration) {
+        out += Format("%-28s %d\n", "s = 0 phase started from", final_phase_start_iteration);
+      }
     }
   } else {
     out += Format("%-28s %d\n", "Accepted steps", num_cooperative_steps);

@@ -331,6 +331,7 @@ void ApplyOptions(const py::dict& extra, ceres_asker::Options* o) {
   };
   static const std::unordered_map<std::string, bool O::*> bools = {
       {"half_h_in_step", &O::half_h_in_step},
+      {"final_phase_from_best_iterate", &O::final_phase_from_best_iterate},
   };
   for (const auto& item : extra) {
     const std::string key = py::cast<std::string>(item.first);
