@@ -49,6 +49,9 @@ DEFINE_double(initial_scale, -1.0,
               "ASKER's initial kernel scale s0 (-1: the library's default, 5).");
 DEFINE_double(initial_weight_floor, -1.0,
               "ASKER's Options::initial_weight_floor (< 0: the library's default).");
+DEFINE_int32(final_phase_from_best, -1,
+             "ASKER's Options::final_phase_from_best_iterate: 1 on, 0 off, -1 the library's "
+             "default.");
 DEFINE_int32(num_threads, 1, "Threads for evaluation and linear algebra.");
 DEFINE_string(linear_solver, "sparse_schur",
               "Ceres linear solver of every method's steps (sparse_schur, dense_schur, "
@@ -137,6 +140,11 @@ int main(int argc, char** argv) {
   }
   options.initial_scale = FLAGS_initial_scale;
   options.initial_weight_floor = FLAGS_initial_weight_floor;
+  if (FLAGS_final_phase_from_best < -1 || FLAGS_final_phase_from_best > 1) {
+    return Fail("--final_phase_from_best must be -1, 0 or 1, not " +
+                std::to_string(FLAGS_final_phase_from_best));
+  }
+  options.final_phase_from_best = FLAGS_final_phase_from_best;
   options.progress = FLAGS_progress;
   options.problem.refine_focal_length = FLAGS_refine_focal_length;
   options.problem.refine_principal_point = FLAGS_refine_principal_point;
