@@ -278,14 +278,16 @@ struct Options {
   /// When the graduation ends, start the s = 0 phase from the iterate with
   /// the lowest Ψ seen so far instead of the graduation's last iterate,
   /// where that one's Ψ is higher (Summary::final_phase_start_iteration
-  /// says which). The graduation can end above a Ψ it has passed: on a
-  /// pose graph at 90 % outliers even above the start's, and
-  /// Levenberg–Marquardt from there stays in that basin
-  /// (docs/POSE_GRAPH.md). The drop-in's ceres::Solve part starts from the
-  /// best iterate in any case. Paper() and Reference() turn it off: both
-  /// run on from the last iterate. Off until the pre-registered study of
-  /// docs/DEFAULT_STUDY.md ("The final phase's start") decides.
-  bool final_phase_from_best_iterate = false;
+  /// says which). The graduation can end above a Ψ it has passed, even
+  /// above the start's (intel at 90 % plausible outliers, the COLMAP
+  /// statue model), and Levenberg–Marquardt from there stays in that
+  /// basin. The pre-registered study's pick (docs/DEFAULT_STUDY.md, "The
+  /// final phase's start"): 3 of 54 bundle-adjustment Ψ lower (the statue
+  /// model, 1.9–2.4 %), none higher, the same pose-graph successes under
+  /// its 30 s limit and 3 more without it. The drop-in's ceres::Solve part
+  /// starts from the best iterate in any case. Paper() and Reference()
+  /// turn it off: both run on from the last iterate.
+  bool final_phase_from_best_iterate = true;
 
   /// Restoration step, eq. 14–15: γ on an even grid of this many points over
   /// [−restoration_max_gamma, restoration_max_gamma].

@@ -2,7 +2,9 @@
 // (Options::final_irls_iterations): only when iterations are left to
 // graduate. A run of exactly final_irls_iterations iterations used to end
 // the graduation before its first step, i.e. it was IRLS, not ASKER.
+#include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -19,14 +21,15 @@ using testing_util::MeanResidual;
 // final_irls_iterations = 4 (and by default no final_scale_halvings) and
 // every iteration kept in the summary.
 Summary RunMean(int max_iterations, int final_scale_halvings = 0,
-                void (*tweak)(Options*) = nullptr) {
+                void (*tweak)(Options*) = nullptr, double start = 3.0,
+                double* result = nullptr) {
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.3);
   SmoothTruncatedLoss loss(1.0);
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  double x = 3.0;
+  double x = start;
   for (int i = 0; i < 50; ++i) {
     const double v = (i % 5 < 3 ? 0.0 : 4.0) + noise(rng);
     problem.AddResidualBlock(
@@ -45,6 +48,7 @@ Summary RunMean(int max_iterations, int final_scale_halvings = 0,
   Summary summary;
   Solve(options, &problem, &summary);
   EXPECT_TRUE(summary.IsSolutionUsable()) << summary.message;
+  if (result != nullptr) *result = x;
   return summary;
 }
 
@@ -120,6 +124,49 @@ TEST(GraduationEnd, FinalLambdaDecreaseActsOnlyAfterTheGraduation) {
   }
   EXPECT_GE(checked_graduating, 20);
   EXPECT_GE(checked_final, 3);
+}
+
+// Options::final_phase_from_best_iterate. Started at the inliers' mean
+// (0), the widened kernels first pull x towards the least-squares mean of
+// all 50 values (1.6), raising Ψ; a graduation ended after iteration 2 (6
+// iterations, 4 of them final) leaves x near it, where every residual lies
+// beyond the kernel's threshold and s = 0 has no gradient left (Ψ = 12.5,
+// all 50 truncated). From the last iterate the final phase stays in that
+// flat region; from the best iterate (the start) it ends at the inliers'
+// mean.
+TEST(GraduationEnd, FinalPhaseFromBestIterateStartsAtTheLowestPsi) {
+  double x_last = 0.0, x_best = 0.0;
+  const Summary last = RunMean(
+      6, 0, [](Options* o) { o->final_phase_from_best_iterate = false; }, 0.0, &x_last);
+  const Summary best = RunMean(
+      6, 0, [](Options* o) { o->final_phase_from_best_iterate = true; }, 0.0, &x_best);
+  ASSERT_EQ(last.graduation_end_iteration, 2);
+  ASSERT_EQ(best.graduation_end_iteration, 2);
+  // The premise: the graduation ends above the start's Ψ.
+  const std::vector<IterationRecord>& a = last.iterations;
+  const std::vector<IterationRecord>& b = best.iterations;
+  ASSERT_GT(a[2].cost, a[0].cost);
+  ASSERT_LE(a[0].cost, a[1].cost);
+  EXPECT_EQ(last.final_phase_start_iteration, 2);
+  EXPECT_EQ(best.final_phase_start_iteration, 0);
+  // The same graduation, then different final phases.
+  for (int t = 0; t <= 2; ++t) EXPECT_EQ(b[t].cost, a[t].cost) << "iteration " << t;
+  for (size_t t = 3; t < b.size(); ++t) {
+    EXPECT_LE(b[t].cost, a[0].cost) << "iteration " << t;  // LM from the start
+  }
+  // From the last iterate the final phase stays above the start's Ψ, and
+  // the run returns the start (its best iterate) unimproved.
+  for (size_t t = 3; t < a.size(); ++t) EXPECT_GT(a[t].cost, a[0].cost) << "iteration " << t;
+  EXPECT_EQ(last.final_cost, a[0].cost);
+  EXPECT_EQ(x_last, 0.0);
+  // From the best iterate it improves on the start (the inliers' mean is
+  // not exactly 0).
+  EXPECT_LT(best.final_cost, a[0].cost);
+  EXPECT_NE(x_best, 0.0);
+  EXPECT_LT(std::abs(x_best), 0.3);
+  // The report says where the s = 0 phase started when that is not the end.
+  EXPECT_NE(best.FullReport().find("s = 0 phase started from"), std::string::npos);
+  EXPECT_EQ(last.FullReport().find("s = 0 phase started from"), std::string::npos);
 }
 
 }  // namespace

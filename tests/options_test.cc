@@ -31,6 +31,7 @@ TEST(Options, DefaultsAreValidWithThePaperConstantsAndTheMeasuredFormulation) {
   EXPECT_EQ(options.final_irls_iterations, 10);
   EXPECT_EQ(options.final_scale_halvings, 6);
   EXPECT_EQ(options.graduation_stationary_tolerance, 1e-6);
+  EXPECT_TRUE(options.final_phase_from_best_iterate);
   EXPECT_EQ(options.scale_handling, ScaleHandling::kEliminated);
 }
 
@@ -43,6 +44,7 @@ TEST(Options, ReferencePresetUsesTheAuthorsConventions) {
   EXPECT_EQ(options.final_scale_halvings, 0);
   EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
   EXPECT_EQ(options.final_lambda_decrease, options.lambda_decrease);
+  EXPECT_FALSE(options.final_phase_from_best_iterate);
 }
 
 TEST(Options, PaperPresetIsThePaperAsWritten) {
@@ -54,6 +56,7 @@ TEST(Options, PaperPresetIsThePaperAsWritten) {
   EXPECT_EQ(options.final_scale_halvings, 0);
   EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
   EXPECT_EQ(options.final_lambda_decrease, options.lambda_decrease);
+  EXPECT_FALSE(options.final_phase_from_best_iterate);
 }
 
 struct InvalidCase {
