@@ -474,6 +474,7 @@ def least_squares(
         max_relative_block_step, relative_damping_floor,
         max_linear_solver_failures, irls_initial_lambda, irls_min_lambda,
         gnc_levels, moo_cosine_threshold, half_h_in_step,
+        final_scale_halvings, final_lambda_decrease, final_phase_from_best_iterate,
         damping_scaling ('identity' or 'jacobian_column_norms'; x_scale='jac'
         sets the latter), and linear_solver_type (a Ceres name such as
         'DENSE_QR'; DENSE_QR's steps are Ceres' own, which cannot take

@@ -654,6 +654,7 @@ py::dict SolveLeastSquares(py::object fun, py::object jac,
   out["num_cooperative_steps"] = summary.num_cooperative_steps;
   out["num_restoration_steps"] = summary.num_restoration_steps;
   out["graduation_end_iteration"] = summary.graduation_end_iteration;
+  out["final_phase_start_iteration"] = summary.final_phase_start_iteration;
   out["brief_report"] = summary.BriefReport();
   out["full_report"] = summary.FullReport();
   out["time"] = summary.total_time_in_seconds;

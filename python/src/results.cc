@@ -71,6 +71,7 @@ py::dict SummaryDict(const ceres_asker::Summary& s) {
   d["num_rejected_steps"] = s.num_rejected_steps;
   d["num_linear_solver_iterations"] = s.num_linear_solver_iterations;
   d["graduation_end_iteration"] = s.graduation_end_iteration;
+  d["final_phase_start_iteration"] = s.final_phase_start_iteration;
   d["step_linear_solver_used"] =
       ceres_asker::StepLinearSolverToString(s.step_linear_solver_used);
   d["linear_solver_type"] = ceres::LinearSolverTypeToString(s.linear_solver_type_given);
@@ -110,6 +111,7 @@ py::dict SummaryDict(const ceres::Solver::Summary& s) {
   }
   d["num_linear_solver_iterations"] = linear_solver_iterations;
   d["graduation_end_iteration"] = -1;
+  d["final_phase_start_iteration"] = -1;
   d["step_linear_solver_used"] = "ceres";
   d["linear_solver_type"] = ceres::LinearSolverTypeToString(s.linear_solver_type_given);
   d["time"] = s.total_time_in_seconds;

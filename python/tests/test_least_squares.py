@@ -191,6 +191,31 @@ def test_options_reach_asker():
     assert "DENSE_NORMAL_CHOLESKY" in c.full_report
 
 
+def test_final_phase_from_best_iterate_reaches_asker():
+    # tests/graduation_end_test.cc's case: a 1-D mean, 60 % of the values
+    # at 0 and 40 % at 4, started at 0. The widened kernels pull x towards
+    # the mean of all (1.6) and raise Ψ; a graduation ended after iteration
+    # 2 leaves every residual beyond the kernel's threshold. From there the
+    # s = 0 phase finds nothing and the start is returned; from the best
+    # iterate (the start) it improves on it.
+    v = np.where(np.arange(50) % 5 < 3, 0.0, 4.0) + np.random.default_rng(5).normal(0, 0.3, 50)
+    fun = lambda x: x[0] - v
+    common = dict(loss="smooth_truncated", f_scale=1.0, max_iterations=6, ftol=0.0)
+    fixed_end = {"final_irls_iterations": 4, "final_scale_halvings": 0,
+                 "graduation_stationary_tolerance": 0.0}
+    last = least_squares(fun, [0.0], options={**fixed_end,
+                                              "final_phase_from_best_iterate": False}, **common)
+    best = least_squares(fun, [0.0], options=fixed_end, **common)  # the default
+    assert last.graduation_end_iteration == best.graduation_end_iteration == 2
+    assert last.trace.cost[2] > last.trace.cost[0]  # the premise
+    assert (last.final_phase_start_iteration, best.final_phase_start_iteration) == (2, 0)
+    assert last.x[0] == 0.0
+    assert "s = 0 phase started from" not in last.full_report
+    assert "s = 0 phase started from     0" in best.full_report
+    assert best.cost < last.cost
+    assert 0.0 < abs(best.x[0]) < 0.3
+
+
 # ---- errors -----------------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, match", [
