@@ -26,7 +26,12 @@ done
 seeds=${SEEDS:-10 11 12}
 colmap_data=../shared/data/colmap
 g2o_data=../shared/data/g2o
-# A spec's flags, space-separated ("" without a ':' part).
+# A spec's build folder, and its flags space-separated ("" without a ':'
+# part).
+candidate_build() {
+  local rest=${1#*=}
+  echo "${rest%%:*}"
+}
 candidate_flags() {
   local rest=${1#*=}
   [ "$rest" = "${rest#*:}" ] && return 0
@@ -45,7 +50,7 @@ if [ "$part" = timing ]; then
     line="$d $f $m"
     for round in 1 2; do
       for spec in "$@"; do
-        build=${spec#*=}; build=${build%%:*}
+        build=$(candidate_build "$spec")
         flags=$(candidate_flags "$spec")
         t=$("$build/examples/pose_graph/pose_graph_solver" --input="$input" --method=asker \
               --outlier_fraction=$f --outlier_model=$m --seed=1 \
@@ -61,7 +66,7 @@ if [ "$part" = timing ]; then
 fi
 for spec in "$@"; do
   label=${spec%%=*}
-  build=${spec#*=}; build=${build%%:*}
+  build=$(candidate_build "$spec")
   flags=$(candidate_flags "$spec")
   dir=$out/$label
   mkdir -p "$dir"

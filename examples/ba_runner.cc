@@ -107,9 +107,7 @@ bool RunBundleAdjustment(const BaRunOptions& run, BalProblem* bal,
   if (run.initial_weight_floor >= 0.0) {
     options.initial_weight_floor = run.initial_weight_floor;
   }
-  if (run.final_phase_from_best >= 0) {
-    options.final_phase_from_best_iterate = run.final_phase_from_best != 0;
-  }
+  options.final_phase_from_best_iterate = run.final_phase_from_best;
   if (run.graduation_stationary_tolerance >= 0.0) {
     options.graduation_stationary_tolerance = run.graduation_stationary_tolerance;
   }

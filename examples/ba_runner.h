@@ -43,8 +43,7 @@ struct BaRunOptions {
   int half_h = -1;
   double initial_lambda = -1.0;
   double initial_weight_floor = -1.0;
-  // Options::final_phase_from_best_iterate: 1 on, 0 off, -1 the default.
-  int final_phase_from_best = -1;
+  bool final_phase_from_best = Options().final_phase_from_best_iterate;
   // Options::graduation_stationary_tolerance (the adaptive end of the
   // graduation when the filter stalls).
   double graduation_stationary_tolerance = -1.0;

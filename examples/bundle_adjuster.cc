@@ -18,6 +18,7 @@
 
 #include "examples/comma_list.h"
 #include "ceres/types.h"
+#include "ceres_asker/options.h"
 #include "examples/ba_runner.h"
 #include "examples/bal/bal_statistics.h"
 #include "examples/bal/city_scene.h"
@@ -89,8 +90,8 @@ DEFINE_int32(half_h, -1, "ASKER: 1 = ½h in the step, 0 = h (-1: default).");
 DEFINE_double(initial_lambda, -1, "ASKER: initial damping (-1: default).");
 DEFINE_double(initial_weight_floor, -1,
               "ASKER: Options::initial_weight_floor (-1: default).");
-DEFINE_int32(final_phase_from_best, -1,
-             "ASKER: Options::final_phase_from_best_iterate, 1 on, 0 off (-1: default).");
+DEFINE_bool(final_phase_from_best, ceres_asker::Options().final_phase_from_best_iterate,
+            "ASKER: Options::final_phase_from_best_iterate (default: the library's).");
 DEFINE_double(graduation_stationary_tolerance, -1,
               "ASKER: Options::graduation_stationary_tolerance (-1: default).");
 DEFINE_double(function_tolerance, 0.0,
@@ -145,10 +146,6 @@ int main(int argc, char** argv) {
   run.initial_lambda = FLAGS_initial_lambda;
   run.initial_weight_floor = FLAGS_initial_weight_floor;
   run.graduation_stationary_tolerance = FLAGS_graduation_stationary_tolerance;
-  if (FLAGS_final_phase_from_best < -1 || FLAGS_final_phase_from_best > 1) {
-    return Fail("--final_phase_from_best must be -1, 0 or 1, not " +
-                std::to_string(FLAGS_final_phase_from_best));
-  }
   run.final_phase_from_best = FLAGS_final_phase_from_best;
   if (!ceres_asker::bal::StringToCameraModel(FLAGS_camera_model, &run.camera_model)) {
     return Fail("unknown --camera_model '" + FLAGS_camera_model + "' (bal or ssba)");

@@ -306,12 +306,7 @@ class AskerMinimizer final : public Minimizer, public BlockModeler {
     std::fill(scales_.begin(), scales_.end(), 0.0);
     summary_->final_phase_start_iteration = iteration;
     if (options_.final_phase_from_best_iterate && best_cost_ < current_cost_) {
-      // A persistent step solve holds the current point: end it first.
-      step_solver_.Reject();
-      state_ = best_state_;
-      data_.RestoreState(state_);
-      if (!Linearize()) return false;
-      current_cost_ = data_.Cost(data_.squared_norms());
+      if (!MoveToBestIterate()) return false;
       summary_->final_phase_start_iteration = best_iteration_;
     }
     filter_ = Filter(options_.filter_margin);

@@ -127,6 +127,15 @@ void Minimizer::RefuseTrial() {
   data_.RestoreState(state_);
 }
 
+bool Minimizer::MoveToBestIterate() {
+  step_solver_.Reject();
+  state_ = best_state_;
+  data_.RestoreState(state_);
+  if (!Linearize()) return false;
+  current_cost_ = data_.Cost(data_.squared_norms());
+  return true;
+}
+
 void Minimizer::FinishLmStep(bool accepted, double* lambda,
                              IterationRecord* record) {
   if (accepted) {

@@ -67,6 +67,10 @@ class Minimizer {
   void KeepTrial();
   // The parameters return to the current point.
   void RefuseTrial();
+  // The best iterate becomes the current point, linearised, with any
+  // pending step solve ended (it holds the old point). False (with FAILURE
+  // set) if it can no longer be evaluated.
+  bool MoveToBestIterate();
   // The Levenberg–Marquardt bookkeeping the IRLS family and M-HQ share:
   // keeps or refuses the trial, divides λ by 10 (floor irls_min_lambda) or
   // multiplies it by 10, counts the step and marks the record.

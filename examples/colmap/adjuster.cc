@@ -112,9 +112,7 @@ bool RunAdjustment(const AdjusterOptions& options, Model* model, AdjusterResult*
     if (options.initial_weight_floor >= 0.0) {
       asker.initial_weight_floor = options.initial_weight_floor;
     }
-    if (options.final_phase_from_best >= 0) {
-      asker.final_phase_from_best_iterate = options.final_phase_from_best != 0;
-    }
+    asker.final_phase_from_best_iterate = options.final_phase_from_best;
     asker.minimizer_progress_to_stdout = options.progress;
     ConfigureLinearSolver(options, ba.get(), &asker.solver_options);
     asker.callbacks = options.callbacks;

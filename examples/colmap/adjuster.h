@@ -39,8 +39,7 @@ struct AdjusterOptions {
   double initial_scale = -1.0;
   // Options::initial_weight_floor; < 0 keeps the library's default (0.5).
   double initial_weight_floor = -1.0;
-  // Options::final_phase_from_best_iterate: 1 on, 0 off, -1 the default.
-  int final_phase_from_best = -1;
+  bool final_phase_from_best = Options().final_phase_from_best_iterate;
   int num_threads = 1;
   // The linear solver of every method's steps. Schur solvers eliminate the
   // points first (BundleAdjustmentProblem::PointsFirstOrdering); the

@@ -22,6 +22,7 @@
 #include <system_error>
 #include <vector>
 
+#include "ceres_asker/options.h"
 #include "examples/colmap/adjuster.h"
 #include "examples/colmap/corruption.h"
 #include "examples/colmap/model_io.h"
@@ -49,9 +50,8 @@ DEFINE_double(initial_scale, -1.0,
               "ASKER's initial kernel scale s0 (-1: the library's default, 5).");
 DEFINE_double(initial_weight_floor, -1.0,
               "ASKER's Options::initial_weight_floor (< 0: the library's default).");
-DEFINE_int32(final_phase_from_best, -1,
-             "ASKER's Options::final_phase_from_best_iterate: 1 on, 0 off, -1 the library's "
-             "default.");
+DEFINE_bool(final_phase_from_best, ceres_asker::Options().final_phase_from_best_iterate,
+            "ASKER's Options::final_phase_from_best_iterate (default: the library's).");
 DEFINE_int32(num_threads, 1, "Threads for evaluation and linear algebra.");
 DEFINE_string(linear_solver, "sparse_schur",
               "Ceres linear solver of every method's steps (sparse_schur, dense_schur, "
@@ -140,10 +140,6 @@ int main(int argc, char** argv) {
   }
   options.initial_scale = FLAGS_initial_scale;
   options.initial_weight_floor = FLAGS_initial_weight_floor;
-  if (FLAGS_final_phase_from_best < -1 || FLAGS_final_phase_from_best > 1) {
-    return Fail("--final_phase_from_best must be -1, 0 or 1, not " +
-                std::to_string(FLAGS_final_phase_from_best));
-  }
   options.final_phase_from_best = FLAGS_final_phase_from_best;
   options.progress = FLAGS_progress;
   options.problem.refine_focal_length = FLAGS_refine_focal_length;

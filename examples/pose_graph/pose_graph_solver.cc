@@ -17,6 +17,7 @@
 #include <string>
 
 #include "ceres/types.h"
+#include "ceres_asker/options.h"
 #include "examples/pose_graph/chained_odometry.h"
 #include "examples/pose_graph/g2o_io.h"
 #include "examples/pose_graph/metrics.h"
@@ -93,9 +94,8 @@ DEFINE_bool(hold_start_width, false,
 DEFINE_double(initial_weight_floor, -1.0,
               "ASKER's Options::initial_weight_floor in [0, 1); negative = the library's "
               "default (0.5). 0 starts every scale at s0 (the paper).");
-DEFINE_int32(final_phase_from_best, -1,
-             "ASKER's Options::final_phase_from_best_iterate: 1 on, 0 off, -1 the library's "
-             "default.");
+DEFINE_bool(final_phase_from_best, ceres_asker::Options().final_phase_from_best_iterate,
+            "ASKER's Options::final_phase_from_best_iterate (default: the library's).");
 DEFINE_bool(progress, false, "Print the solver's progress.");
 DEFINE_bool(full_report, false, "Print the solver's full report.");
 
@@ -190,10 +190,6 @@ int Main() {
   }
   run.asker_hold_start_width = FLAGS_hold_start_width;
   run.asker_initial_weight_floor = FLAGS_initial_weight_floor;
-  if (FLAGS_final_phase_from_best < -1 || FLAGS_final_phase_from_best > 1) {
-    return Fail("--final_phase_from_best must be -1, 0 or 1, not " +
-                std::to_string(FLAGS_final_phase_from_best));
-  }
   run.asker_final_phase_from_best = FLAGS_final_phase_from_best;
   run.progress_to_stdout = FLAGS_progress;
   run.full_report = FLAGS_full_report;

@@ -169,9 +169,7 @@ bool RunMethod(const PoseGraph& graph, const Trajectory& initial, const RunOptio
       o.initial_weight_floor = options.asker_initial_weight_floor;
     }
     r.initial_weight_floor = o.initial_weight_floor;
-    if (options.asker_final_phase_from_best >= 0) {
-      o.final_phase_from_best_iterate = options.asker_final_phase_from_best != 0;
-    }
+    o.final_phase_from_best_iterate = options.asker_final_phase_from_best;
     o.max_num_iterations = options.max_num_iterations;
     o.max_solver_time_in_seconds = options.max_solver_time_in_seconds;
     o.minimizer_progress_to_stdout = options.progress_to_stdout;

@@ -86,9 +86,7 @@ struct RunOptions {
   // default (½). Measured on M3500 and on intel at 90 % in
   // docs/POSE_GRAPH.md ("Targets of the issue"): a trade-off, kept at ½.
   double asker_initial_weight_floor = -1.0;
-  // ASKER's Options::final_phase_from_best_iterate: 1 on, 0 off, -1 the
-  // library's default.
-  int asker_final_phase_from_best = -1;
+  bool asker_final_phase_from_best = Options().final_phase_from_best_iterate;
   bool progress_to_stdout = false;
   // Print the solver's full report to stdout.
   bool full_report = false;
