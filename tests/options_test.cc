@@ -45,6 +45,7 @@ TEST(Options, ReferencePresetUsesTheAuthorsConventions) {
   EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
   EXPECT_EQ(options.final_lambda_decrease, options.lambda_decrease);
   EXPECT_FALSE(options.final_phase_from_best_iterate);
+  EXPECT_EQ(options.initial_weight_floor, 0.0);
 }
 
 TEST(Options, PaperPresetIsThePaperAsWritten) {
@@ -57,6 +58,7 @@ TEST(Options, PaperPresetIsThePaperAsWritten) {
   EXPECT_EQ(options.graduation_stationary_tolerance, 0.0);
   EXPECT_EQ(options.final_lambda_decrease, options.lambda_decrease);
   EXPECT_FALSE(options.final_phase_from_best_iterate);
+  EXPECT_EQ(options.initial_weight_floor, 0.0);
 }
 
 struct InvalidCase {

@@ -104,15 +104,11 @@ Options Options::Paper() {
 }
 
 Options Options::Reference() {
-  Options options;
+  // The paper's switches, with the two conventions where the authors' code
+  // differs from its text.
+  Options options = Paper();
   options.initial_lambda = 0.1;
-  options.final_lambda_decrease = options.lambda_decrease;
   options.half_h_in_step = true;
-  options.final_irls_iterations = 0;
-  options.final_scale_halvings = 0;
-  options.graduation_stationary_tolerance = 0.0;
-  options.initial_weight_floor = 0.0;
-  options.final_phase_from_best_iterate = false;
   return options;
 }
 
