@@ -715,6 +715,7 @@ def main():
     clean_rows = {}  # dataset -> method -> result (no outliers)
     datasets = []
     solver_of = {}  # dataset -> its runs' linear solver
+    gtsam_of = {}  # (dataset, fraction, model, seed) -> GTSAM's result
     for dataset in args.datasets.split(","):
         inp = dataset_input(dataset, args.data_dir)
         path = dataset_file(dataset, args.data_dir)
@@ -801,6 +802,7 @@ def main():
                                 print("  gtsam failed:", e, file=sys.stderr)
                             runner._store(key, res)
                         cell["gtsam_gnc"].append(runner.cache[key])
+                        gtsam_of[(dataset, fraction, model, seed)] = runner.cache[key]
                 print(f"  {dataset} p={fraction} {model}: " + ", ".join(
                     f"{m} {fmt(median([r.get('ate') for r in cell[m]]))}" for m in all_methods),
                     flush=True)
@@ -851,6 +853,8 @@ def main():
     out.append("")
     out.append("Cells: ATE (m) against the reference, ✓ = success, iterations, time.")
     out.append("")
+    if "asker" in methods:
+        out += targets_section(rows, gtsam_of, seeds, methods)
     for dataset in datasets:
         out.append(f"### {dataset}")
         out.append("")
@@ -941,6 +945,68 @@ def main():
     replace_block(args.output, BEGIN, END, "\n".join(out) + "\n",
                   new_file_heading="# Robust pose-graph SLAM\n\n")
     print("wrote", args.output)
+
+
+def targets_section(rows, gtsam_of, seeds, methods):
+    """The issue's three targets tallied over the outlier runs of the tables
+    that follow, so that the page states them from the same runs."""
+    def finished(r):
+        return "error" not in r and not r.get("timed_out")
+
+    out = ["### The issue's targets, tallied from the runs below", ""]
+    bands = [("up to 50 %", lambda f: f <= 0.5, 0.95), ("70–90 %", lambda f: f >= 0.7, 0.80)]
+    names = methods + (["gtsam_gnc"] if gtsam_of else [])
+    out.append("Successes (ATE ≤ 1 % of the reference's extent) of all runs; a run that "
+               "did not finish counts as a failure.")
+    out.append("")
+    out.append("| outliers | target for asker | " + " | ".join(names) + " |")
+    out.append("|---|---:|" + "---:|" * len(names))
+    for label, in_band, target in bands:
+        cells = []
+        for m in names:
+            runs = [r for (d, f, md), cell in rows.items() if in_band(f) for r in cell[m]
+                    if not r.get("not_run")]
+            ok = sum(1 for r in runs if finished(r) and r.get("success"))
+            cells.append(f"{ok} of {len(runs)}" + (f" ({ok / len(runs):.0%})" if runs else ""))
+        out.append(f"| {label} | ≥ {target:.0%} | " + " | ".join(cells) + " |")
+    out.append("")
+    # Median ATE: among the methods whose every seed finished in the cell.
+    n_cells = best_all = best_own = 0
+    for key, cell in rows.items():
+        med = {m: median([r["ate"] for r in cell[m]]) for m in names
+               if len(cell[m]) == len(seeds) and all(finished(r) for r in cell[m])}
+        if "asker" not in med:
+            continue
+        n_cells += 1
+        best_all += med["asker"] <= 1.1 * min(med.values())
+        own = [v for m, v in med.items() if m != "gtsam_gnc"]
+        best_own += med["asker"] <= 1.1 * min(own)
+    out.append(f"- Median ATE best or within 10 % of the best (target: ≥ 80 % of cells): "
+               f"asker in {best_all} of {n_cells} cells ({best_all / max(1, n_cells):.0%}); "
+               f"among the project's own methods alone {best_own} of {n_cells}. A method "
+               "enters a cell's comparison only if all its seeds finished there.")
+    # Time: ASKER against GTSAM on the same graph (same seed, same outliers).
+    at_most = over = undecided = 0
+    for (d, f, md, seed), g in gtsam_of.items():
+        runs = rows[(d, f, md)]["asker"]
+        r = runs[seeds.index(seed)] if len(runs) == len(seeds) else {"error": "missing"}
+        if not finished(r) or "error" in g:
+            continue
+        if not g.get("timed_out"):
+            if r["time"] <= 0.2 * g["time"]:
+                at_most += 1
+            else:
+                over += 1
+        elif r["time"] <= 0.2 * g["time"]:
+            at_most += 1  # GTSAM stopped: its time is a lower bound
+        else:
+            undecided += 1
+    out.append(f"- Time, asker ≤ 0.2× GTSAM's GNC on the same graph (target: every run): "
+               f"{at_most} runs at or below (where GTSAM was stopped at its limit, against that "
+               f"limit, a lower bound of its time), {over} above, {undecided} undecided "
+               "(GTSAM stopped before 5× asker's time).")
+    out.append("")
+    return out
 
 
 def dataset_is_3d(ref):
