@@ -15,6 +15,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "scoped_temp_dir.h"
 
 namespace ceres_asker {
 namespace bal {
@@ -22,10 +23,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
+// A file of this name in the program's own temporary folder, removed at exit.
 std::string TempPath(const std::string& name) {
-  std::string dir = ::testing::TempDir();
-  if (!dir.empty() && dir.back() != '/') dir += '/';
-  return dir + "bal_problem_test_" + name;
+  return testing_util::ProgramTempDir("bal_problem_test").Sub(name);
 }
 
 void WriteFile(const std::string& path, const std::string& content) {
@@ -283,7 +283,8 @@ TEST(BalProblemLoad, MissingFile) {
 TEST(BalProblemLoad, Directory) {
   BalProblem problem;
   std::string error;
-  EXPECT_FALSE(BalProblem::Load(::testing::TempDir(), &problem, &error));
+  EXPECT_FALSE(BalProblem::Load(testing_util::ProgramTempDir("bal_problem_test").path(), &problem,
+                                &error));
   EXPECT_THAT(error, HasSubstr("directory"));
 }
 

@@ -23,6 +23,7 @@
 #include "examples/bal/camera_models.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "scoped_temp_dir.h"
 
 namespace ceres_asker {
 namespace bal {
@@ -69,28 +70,6 @@ double Depth(const BalProblem& bal, int k) {
   return P[2] + camera[5];
 }
 
-// A fresh directory under the test temporary directory, removed with the
-// object.
-class TempDirectory {
- public:
-  TempDirectory() {
-    std::string pattern = ::testing::TempDir() + "/city_scene_test.XXXXXX";
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    const char* made = mkdtemp(buffer.data());
-    EXPECT_NE(made, nullptr) << "mkdtemp(" << pattern << ") failed";
-    if (made != nullptr) path_ = made;
-  }
-  ~TempDirectory() {
-    std::error_code ignored;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ignored);
-  }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
-
 std::string ReadBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -121,7 +100,7 @@ TEST(CityScene, DefaultOptionsAreValid) {
 }
 
 TEST(CityScene, SameSeedGivesIdenticalBytesAndAnotherSeedDifferentOnes) {
-  TempDirectory dir;
+  testing_util::ScopedTempDir dir("city_scene_test");
   const CitySceneOptions options = SmallOptions();
   const Scene a = Make(options);
   const Scene b = Make(options);
@@ -134,17 +113,17 @@ TEST(CityScene, SameSeedGivesIdenticalBytesAndAnotherSeedDifferentOnes) {
   ASSERT_TRUE(MakeCityScene(options, &alone, nullptr, nullptr, &error)) << error;
   ExpectIdentical(alone, a.initial);
 
-  ASSERT_TRUE(a.initial.WriteBal(dir.File("a.txt"), &error)) << error;
-  ASSERT_TRUE(b.initial.WriteBal(dir.File("b.txt"), &error)) << error;
-  const std::string bytes = ReadBytes(dir.File("a.txt"));
+  ASSERT_TRUE(a.initial.WriteBal(dir.Sub("a.txt"), &error)) << error;
+  ASSERT_TRUE(b.initial.WriteBal(dir.Sub("b.txt"), &error)) << error;
+  const std::string bytes = ReadBytes(dir.Sub("a.txt"));
   EXPECT_GT(bytes.size(), 100000u);
-  EXPECT_EQ(bytes, ReadBytes(dir.File("b.txt")));
+  EXPECT_EQ(bytes, ReadBytes(dir.Sub("b.txt")));
 
   CitySceneOptions other = options;
   other.seed = options.seed + 1;
   const Scene c = Make(other);
-  ASSERT_TRUE(c.initial.WriteBal(dir.File("c.txt"), &error)) << error;
-  EXPECT_NE(bytes, ReadBytes(dir.File("c.txt")));
+  ASSERT_TRUE(c.initial.WriteBal(dir.Sub("c.txt"), &error)) << error;
+  EXPECT_NE(bytes, ReadBytes(dir.Sub("c.txt")));
   EXPECT_NE(c.truth.cameras(), a.truth.cameras());
   EXPECT_NE(c.truth.points(), a.truth.points());
 }
@@ -360,31 +339,31 @@ TEST(CityScene, IsOneConnectedPiece) {
 }
 
 TEST(CityScene, Bz2WriteRoundTripsLikeThePlainFile) {
-  TempDirectory dir;
+  testing_util::ScopedTempDir dir("city_scene_test");
   const Scene scene = Make(SmallOptions());
   std::string error;
-  ASSERT_TRUE(scene.initial.WriteBal(dir.File("city.txt"), &error)) << error;
-  ASSERT_TRUE(scene.initial.WriteBal(dir.File("city.txt.bz2"), &error)) << error;
-  const std::string plain = ReadBytes(dir.File("city.txt"));
-  const std::string compressed = ReadBytes(dir.File("city.txt.bz2"));
+  ASSERT_TRUE(scene.initial.WriteBal(dir.Sub("city.txt"), &error)) << error;
+  ASSERT_TRUE(scene.initial.WriteBal(dir.Sub("city.txt.bz2"), &error)) << error;
+  const std::string plain = ReadBytes(dir.Sub("city.txt"));
+  const std::string compressed = ReadBytes(dir.Sub("city.txt.bz2"));
   ASSERT_GE(compressed.size(), 4u);
   EXPECT_EQ(compressed.substr(0, 3), "BZh");
   EXPECT_LT(compressed.size(), plain.size() / 2);
-  EXPECT_EQ(Bunzip2(dir.File("city.txt.bz2")), plain);
+  EXPECT_EQ(Bunzip2(dir.Sub("city.txt.bz2")), plain);
 
   BalProblem from_plain, from_bz2;
-  ASSERT_TRUE(BalProblem::Load(dir.File("city.txt"), &from_plain, &error)) << error;
-  ASSERT_TRUE(BalProblem::Load(dir.File("city.txt.bz2"), &from_bz2, &error)) << error;
+  ASSERT_TRUE(BalProblem::Load(dir.Sub("city.txt"), &from_plain, &error)) << error;
+  ASSERT_TRUE(BalProblem::Load(dir.Sub("city.txt.bz2"), &from_bz2, &error)) << error;
   ExpectIdentical(from_plain, scene.initial);
   ExpectIdentical(from_bz2, scene.initial);
 }
 
 TEST(CityScene, Bz2WriteReportsAnUnwritablePath) {
-  TempDirectory dir;
+  testing_util::ScopedTempDir dir("city_scene_test");
   BalProblem problem(1, 1);
   problem.AddObservation(0, 0, 1.0, 2.0);
   std::string error;
-  EXPECT_FALSE(problem.WriteBal(dir.File("no_such_dir/out.txt.bz2"), &error));
+  EXPECT_FALSE(problem.WriteBal(dir.Sub("no_such_dir/out.txt.bz2"), &error));
   EXPECT_THAT(error, HasSubstr("out.txt.bz2"));
 }
 
@@ -392,14 +371,14 @@ TEST(CityScene, WritesReportAFullDisk) {
   // /dev/full accepts the open and fails every write with ENOSPC: the error
   // must surface whether it comes from fwrite, BZ2_bzWrite or the close.
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
-  TempDirectory dir;
+  testing_util::ScopedTempDir dir("city_scene_test");
   const Scene scene = Make(SmallOptions());
   for (const std::string name : {"full.txt", "full.txt.bz2"}) {
     std::error_code ec;
-    std::filesystem::create_symlink("/dev/full", dir.File(name), ec);
+    std::filesystem::create_symlink("/dev/full", dir.Sub(name), ec);
     ASSERT_FALSE(ec) << ec.message();
     std::string error;
-    EXPECT_FALSE(scene.initial.WriteBal(dir.File(name), &error)) << name;
+    EXPECT_FALSE(scene.initial.WriteBal(dir.Sub(name), &error)) << name;
     EXPECT_THAT(error, HasSubstr(name));
     EXPECT_THAT(error, HasSubstr("No space left on device"));
   }

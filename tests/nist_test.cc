@@ -20,6 +20,7 @@
 #include "ceres_asker/solve.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "scoped_temp_dir.h"
 #include "nist_problems.h"
 
 namespace ceres_asker_tests {
@@ -236,8 +237,8 @@ class NistReaderTest : public ::testing::Test {
 
   std::string Write(const std::string& name,
                     const std::vector<std::string>& lines) {
-    const std::string path = ::testing::TempDir() + "nist_reader_" + name +
-                             ".dat";
+    const std::string path =
+        ceres_asker::testing_util::ProgramTempDir("nist_test").Sub("nist_reader_" + name + ".dat");
     std::ofstream out(path);
     for (const std::string& l : lines) out << l << "\n";
     return path;
@@ -311,7 +312,7 @@ TEST_F(NistReaderTest, RejectsAFileThatIsNotNist) {
   lines[0] = "Some other format";
   const std::string path = Write("header", lines);
   EXPECT_THAT(Error(path), HasSubstr(path + ":1: expected \"NIST/ITL StRD\""));
-  EXPECT_THAT(Error(::testing::TempDir() + "no_such_file.dat"),
+  EXPECT_THAT(Error(ceres_asker::testing_util::ProgramTempDir("nist_test").Sub("no_such_file.dat")),
               HasSubstr("no_such_file.dat:0: cannot open"));
 }
 

@@ -13,6 +13,7 @@
 #include "examples/pose_graph/synthetic_graph.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "scoped_temp_dir.h"
 
 namespace ceres_asker {
 namespace pose_graph {
@@ -242,23 +243,6 @@ TEST(G2oReader, SaysWhichFileCannotBeOpened) {
   EXPECT_THAT(error, HasSubstr("/nonexistent/graph.g2o: cannot open"));
 }
 
-class TempDir {
- public:
-  TempDir() {
-    char pattern[] = "/tmp/pose_graph_io_test.XXXXXX";
-    const char* made = mkdtemp(pattern);
-    EXPECT_NE(made, nullptr);
-    path_ = made == nullptr ? "" : made;
-  }
-  ~TempDir() {
-    if (!path_.empty()) std::system(("rm -rf '" + path_ + "'").c_str());
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 void ExpectSameGraph(const PoseGraph& a, const PoseGraph& b) {
   ASSERT_EQ(a.NumPoses(), b.NumPoses());
   ASSERT_EQ(a.edges.size(), b.edges.size());
@@ -279,7 +263,7 @@ void ExpectSameGraph(const PoseGraph& a, const PoseGraph& b) {
 }
 
 TEST(G2oWriter, RoundTripsGeneratedGraphsAndTrajectories) {
-  TempDir dir;
+  testing_util::ScopedTempDir dir("pose_graph_io_test");
   for (int dimension : {2, 3}) {
     SyntheticGraphOptions options;
     options.dimension = dimension;

@@ -22,6 +22,7 @@
 #include "examples/stereo/stereo_problem.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "scoped_temp_dir.h"
 
 namespace ceres_asker {
 namespace stereo {
@@ -36,8 +37,9 @@ using ::testing::HasSubstr;
 // and from an uninformed start every method picks many wrong ones.
 constexpr double kAskerBadPixelBound = 0.65;
 
+// A file of this name in the program's own temporary folder, removed at exit.
 std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "/ceres_asker_stereo_test_" + name;
+  return testing_util::ProgramTempDir("stereo_test").Sub(name);
 }
 
 Image TestImage(int w, int h, int channels) {
