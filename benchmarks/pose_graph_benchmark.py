@@ -48,6 +48,7 @@ an interrupted benchmark resumes.
 """
 import argparse
 import datetime
+import hashlib
 import json
 import math
 import os
@@ -716,6 +717,7 @@ def main():
     datasets = []
     solver_of = {}  # dataset -> its runs' linear solver
     gtsam_of = {}  # (dataset, fraction, model, seed) -> GTSAM's result
+    variant_of = {}  # dataset -> "" for the matrix's runs, else the side study's tag
     for dataset in args.datasets.split(","):
         inp = dataset_input(dataset, args.data_dir)
         path = dataset_file(dataset, args.data_dir)
@@ -749,6 +751,18 @@ def main():
         clean_rows[dataset] = {"reference": ref}
         solver_of[dataset] = matrix_linear_solver(args, ref["num_poses"])
         common = common_flags(solver_of[dataset])
+        # A side study (another linear solver than the matrix's rule picks,
+        # or flags the matrix does not pass) writes its trajectories under
+        # names of its own, so that it never overwrites the matrix's, which
+        # the page's pictures read (an intel study with CGNR once did). The
+        # matrix's own names, and so its cache keys, stay as they were.
+        auto_solver = ("cgnr" if ref["num_poses"] >= AUTO_CGNR_MIN_POSES
+                       else "sparse_normal_cholesky")
+        side_study = (solver_of[dataset] != auto_solver or args.solver_flags.split()
+                      or args.threshold_rule != "chi2_99" or args.initial_scale != 0.0
+                      or args.hold_start_width or args.dynamic_sparsity)
+        variant_of[dataset] = ("." + hashlib.sha1(" ".join(common).encode()).hexdigest()[:8]
+                               if side_study else "")
         for method in methods:
             clean_rows[dataset][method] = runner.solver_run(
                 inp + [f"--method={method}", "--outlier_fraction=0",
@@ -763,7 +777,8 @@ def main():
                         flags = inp + [f"--method={method}",
                                  f"--outlier_fraction={fraction}", f"--outlier_model={model}",
                                  f"--seed={seed}", f"--reference={ref_csv}",
-                                 f"--output={os.path.join(runner.work, tag + '.' + method + '.csv')}"]
+                                 "--output=" + os.path.join(
+                                     runner.work, f"{tag}{variant_of[dataset]}.{method}.csv")]
                         if k == 0:
                             flags.append(f"--write_graph={graph_path}")
                         r = runner.solver_run(flags + common)
@@ -924,9 +939,10 @@ def main():
             tag = f"{dataset}.{f_pic}.{models[0]}.{seeds[0]}"
             ref_csv = os.path.join(runner.work, f"{dataset}.reference.csv")
             fig, ax = plt.subplots(figsize=(6, 6))
+            run_csv = os.path.join(runner.work, tag + variant_of[dataset])
             for name, path, style in [("reference", ref_csv, "k-"),
-                                      ("asker", os.path.join(runner.work, tag + ".asker.csv"), "r-"),
-                                      (best, os.path.join(runner.work, tag + f".{best}.csv"), "b-")]:
+                                      ("asker", run_csv + ".asker.csv", "r-"),
+                                      (best, run_csv + f".{best}.csv", "b-")]:
                 if name is None:  # --methods=asker alone
                     continue
                 if os.path.exists(path):
