@@ -640,6 +640,10 @@ def main():
     parser.add_argument("--gtsam_max_time", type=float, default=None,
                         help="wall-time limit per GTSAM run, seconds (it runs in a child "
                         "process killed at the limit; default: no limit, in this process)")
+    parser.add_argument("--gtsam_decide", action="store_true",
+                        help="run GTSAM again, with a limit of just over 5x ASKER's time, "
+                        "wherever its cached run was stopped before that (so that the "
+                        "time target is decided there)")
     parser.add_argument("--cached_only", action="store_true",
                         help="run nothing: write the page from the runs in the cache, cells "
                         "without them shown as not run (for a matrix measured in parts)")
@@ -785,10 +789,18 @@ def main():
                         cell[method].append(r)
                     if have_gtsam and (gtsam_seeds is None or seed in gtsam_seeds):
                         key = "gtsam " + tag
+                        limit = args.gtsam_max_time
                         if key in runner.cache and runner.cache[key].get("timed_out") and (
-                                args.gtsam_max_time is None
-                                or args.gtsam_max_time > runner.cache[key]["time"]):
+                                limit is None or limit > runner.cache[key]["time"]):
                             del runner.cache[key]  # stopped by a shorter limit: run again
+                        asker_run = cell["asker"][-1] if "asker" in methods else {}
+                        if (args.gtsam_decide and not args.cached_only and key in runner.cache
+                                and runner.cache[key].get("timed_out") and "time" in asker_run
+                                and asker_run["time"] > 0.2 * runner.cache[key]["time"]):
+                            # Stopped before it could decide the time target:
+                            # just long enough to decide it (5x ASKER's time).
+                            limit = 5.0 * asker_run["time"] * 1.02 + 1.0
+                            del runner.cache[key]
                         if key not in runner.cache and args.cached_only:
                             continue
                         if key not in runner.cache:
@@ -797,7 +809,7 @@ def main():
                                 mask = edge_mask_from_g2o(graph_path)
                                 g = run_gtsam_limited(graph_path, ref_csv,
                                                       3 if dataset_is_3d(ref) else 2,
-                                                      mask, args.num_threads, args.gtsam_max_time)
+                                                      mask, args.num_threads, limit)
                                 if g.get("timed_out"):
                                     raise TimeoutError
                                 n_in = first["num_inlier_loop_closures"]
@@ -840,10 +852,15 @@ def main():
                + ("; start width held at the chi2_99 rule's" if args.hold_start_width else ""))
     out.append(f"- date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
                f"; commit: {git_commit(root)}")
+    longer = sum(1 for g in gtsam_of.values()
+                 if args.gtsam_max_time is not None and g.get("time", 0) > args.gtsam_max_time)
     out.append(f"- GTSAM peer: {'gtsam ' + gtsam_version() if have_gtsam else 'absent'}"
                + (f"; seeds {args.gtsam_seeds}" if have_gtsam and gtsam_seeds else "")
                + (f"; limit {fmt(args.gtsam_max_time)} s per run (⏱ = stopped there)"
-                  if have_gtsam and args.gtsam_max_time is not None else ""))
+                  if have_gtsam and args.gtsam_max_time is not None else "")
+               + (f"; {longer} runs with a longer limit, just over 5× ASKER's time where "
+                  f"{fmt(args.gtsam_max_time)} s could not decide the time target "
+                  "(`--gtsam_decide`)" if longer else ""))
     out.append(f"- seeds per cell: {len(seeds)} ({args.seeds}); start: chained odometry; "
                f"success: ATE ≤ 1 % of the reference's extent")
     out.append("")
