@@ -122,11 +122,16 @@ def run_limits(args, linear_solver=None):
             f"--max_solver_time_in_seconds={args.max_time}"]
 
 
+def auto_linear_solver(num_poses):
+    """The linear solver --linear_solver=auto gives a graph of num_poses poses."""
+    return "cgnr" if num_poses >= AUTO_CGNR_MIN_POSES else "sparse_normal_cholesky"
+
+
 def matrix_linear_solver(args, num_poses):
     """The linear solver of a matrix run on a graph of num_poses poses."""
     if args.linear_solver != "auto":
         return args.linear_solver
-    return "cgnr" if num_poses >= AUTO_CGNR_MIN_POSES else "sparse_normal_cholesky"
+    return auto_linear_solver(num_poses)
 
 
 def describe_linear_solver(args, linear_solver):
@@ -701,17 +706,21 @@ def main():
         if linear_solver == "cgnr":
             common += [f"--preconditioner={args.preconditioner}", f"--eta={args.eta}",
                        f"--subset_max_index_gap={args.subset_max_index_gap}"]
+        return common + study_flags()
+
+    def study_flags():
+        """The flags a side study adds to the matrix's: only when set, so the
+        cache keys of earlier runs stay valid."""
+        flags = []
         if args.threshold_rule != "chi2_99":
-            common.append(f"--threshold_rule={args.threshold_rule}")
-        # Only when set, so the cache keys of earlier runs stay valid.
+            flags.append(f"--threshold_rule={args.threshold_rule}")
         if args.initial_scale != 0.0:
-            common.append(f"--initial_scale={args.initial_scale}")
+            flags.append(f"--initial_scale={args.initial_scale}")
         if args.hold_start_width:
-            common.append("--hold_start_width")
+            flags.append("--hold_start_width")
         if args.dynamic_sparsity:
-            common += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
-        common += args.solver_flags.split()
-        return common
+            flags += ["--dynamic_sparsity", "--step_linear_solver=ceres"]
+        return flags + args.solver_flags.split()
     img_dir = os.path.join(os.path.dirname(os.path.abspath(args.output)), "img")
     os.makedirs(img_dir, exist_ok=True)
 
@@ -760,11 +769,8 @@ def main():
         # names of its own, so that it never overwrites the matrix's, which
         # the page's pictures read (an intel study with CGNR once did). The
         # matrix's own names, and so its cache keys, stay as they were.
-        auto_solver = ("cgnr" if ref["num_poses"] >= AUTO_CGNR_MIN_POSES
-                       else "sparse_normal_cholesky")
-        side_study = (solver_of[dataset] != auto_solver or args.solver_flags.split()
-                      or args.threshold_rule != "chi2_99" or args.initial_scale != 0.0
-                      or args.hold_start_width or args.dynamic_sparsity)
+        side_study = (solver_of[dataset] != auto_linear_solver(ref["num_poses"])
+                      or study_flags())
         variant_of[dataset] = ("." + hashlib.sha1(" ".join(common).encode()).hexdigest()[:8]
                                if side_study else "")
         for method in methods:
@@ -1025,15 +1031,14 @@ def targets_section(rows, gtsam_of, seeds, methods):
         r = runs[seeds.index(seed)] if len(runs) == len(seeds) else {"error": "missing"}
         if not finished(r) or "error" in g:
             continue
-        if not g.get("timed_out"):
-            if r["time"] <= 0.2 * g["time"]:
-                at_most += 1
-            else:
-                over += 1
-        elif r["time"] <= 0.2 * g["time"]:
-            at_most += 1  # GTSAM stopped: its time is a lower bound
-        else:
+        # Where GTSAM was stopped its time is a lower bound: at or below
+        # still decides, above does not.
+        if r["time"] <= 0.2 * g["time"]:
+            at_most += 1
+        elif g.get("timed_out"):
             undecided += 1
+        else:
+            over += 1
     out.append(f"- Time, asker ≤ 0.2× GTSAM's GNC on the same graph (target: every run): "
                f"{at_most} runs at or below (where GTSAM was stopped at its limit, against that "
                f"limit, a lower bound of its time), {over} above, {undecided} undecided "

@@ -3,7 +3,6 @@
 #include "examples/bal/city_scene.h"
 
 #include <bzlib.h>
-#include <stdlib.h>
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,6 @@
 // what was expected.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 #include <string>
 
