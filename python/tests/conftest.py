@@ -1,10 +1,11 @@
 """Fixtures of the problem-family tests: a fresh temporary folder, removed
-afterwards, the shared data sets (tests on them skip when absent), and
-Python's own Ctrl-C handler."""
+afterwards, the shared data sets (tests on them skip when absent),
+Python's own Ctrl-C handler and a Ctrl-C sent during a solve."""
 import os
 import pathlib
 import signal
 import tempfile
+import threading
 
 import pytest
 
@@ -23,6 +24,22 @@ def python_sigint_handler():
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, previous)
+
+
+@pytest.fixture
+def ctrl_c_after_iteration_1():
+    """A callback= for a solve: at the end of iteration 1 it starts a timer
+    that sends SIGINT to this process 0.05 s later, while the solve runs on
+    (mostly in C++ without the GIL). Started by the solve itself, the timer
+    cannot lose the race with a solve that ends early, as a timer started
+    before the call did (a 0.5 s timer against a solve of 0.52 s)."""
+    timer = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT))
+
+    def callback(info):
+        if info["iteration"] == 1:
+            timer.start()
+    yield callback
+    timer.cancel()
 
 
 @pytest.fixture

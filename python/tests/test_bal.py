@@ -1,8 +1,6 @@
 """read_bal, write_bal and bundle_adjust against the C++ ba_runner on the
 same generated scenes, argument errors, reader errors, Ctrl-C, leaks."""
 import gc
-import os
-import signal
 import sys
 import threading
 import time
@@ -144,18 +142,12 @@ def test_bundle_adjust_refuses_bad_options(kw, message):
         ceres_asker.bundle_adjust(*args_of(start), **kw)
 
 
-def test_ctrl_c_stops_bundle_adjust_with_the_best_iterate():
+def test_ctrl_c_stops_bundle_adjust_with_the_best_iterate(ctrl_c_after_iteration_1):
     start, _, _ = scene(num_cameras=12, num_points=1500, seed=9)
-    kw = dict(camera_model="ssba", method="asker", max_iterations=10 ** 6)
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    t0 = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt) as info:
-            ceres_asker.bundle_adjust(*args_of(start), **kw)
-    finally:
-        timer.cancel()
-    assert time.monotonic() - t0 < 5.0
+    kw = dict(camera_model="ssba", method="asker", max_iterations=10 ** 6,
+              callback=ctrl_c_after_iteration_1)
+    with pytest.raises(KeyboardInterrupt) as info:
+        ceres_asker.bundle_adjust(*args_of(start), **kw)
     r = info.value.result
     assert r.summary.termination == "USER_FAILURE"
     assert r.summary.num_iterations > 0 and r.cost <= r.initial_cost

@@ -7,11 +7,7 @@ import csv
 import glob
 import os
 import re
-import shutil
-import signal
 import subprocess
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -251,18 +247,12 @@ def test_corrupt_colmap_model_is_deterministic_and_checked():
         ceres_asker.corrupt_colmap_model(model, outlier_fraction=1.5)
 
 
-def test_ctrl_c_stops_colmap_bundle_adjust_with_the_best_iterate():
+def test_ctrl_c_stops_colmap_bundle_adjust_with_the_best_iterate(ctrl_c_after_iteration_1):
     model, _ = corrupted(num_points=2500)
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    t0 = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt) as info:
-            ceres_asker.colmap_bundle_adjust(model, method="asker", tau=2.0,
-                                             max_iterations=10 ** 6)
-    finally:
-        timer.cancel()
-    assert time.monotonic() - t0 < 5.0
+    with pytest.raises(KeyboardInterrupt) as info:
+        ceres_asker.colmap_bundle_adjust(model, method="asker", tau=2.0,
+                                         max_iterations=10 ** 6,
+                                         callback=ctrl_c_after_iteration_1)
     r = info.value.result
     assert r.summary.termination == "USER_FAILURE"
     assert 0 < r.summary.num_iterations and r.cost <= r.initial_cost

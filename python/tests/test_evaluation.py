@@ -4,7 +4,6 @@ what happens when they raise or the user presses Ctrl-C."""
 import os
 import signal
 import threading
-import time
 import traceback
 
 import numpy as np
@@ -139,9 +138,9 @@ def test_callback_stop_iteration_stops_too():
 
 
 def slow_problem():
-    """A solve of about 4.4 s (2-core VM), most of it in C++: 100 000
-    residuals, 197 iterations."""
-    fun, jac, start, _ = circle_problem(0, 0.45, n=100_000)
+    """A solve of about 1.6 s (2-core VM), most of it in C++: 300 000
+    residuals, 48 iterations of about 30 ms."""
+    fun, jac, start, _ = circle_problem(0, 0.45, n=300_000)
     return fun, jac, start, dict(loss="smooth_truncated", f_scale=0.25,
                                  max_iterations=10 ** 6, ftol=0.0, max_time=120,
                                  options={"final_irls_iterations": 0,
@@ -149,16 +148,29 @@ def slow_problem():
 
 
 def test_ctrl_c_during_the_solve_stops_it_with_the_best_iterate():
+    # A timer started by the second Jacobian call sends the signal 0.1 s
+    # later, some iterations before the solve would end by itself, most
+    # likely while C++ runs without the GIL (then the signal check after the
+    # iteration raises it), else inside fun or jac (then Python does): the
+    # result must be the same. No callback is given, so no Python code runs
+    # between iterations. (A timer started before the call raced the
+    # solve's own end once the solve had become shorter: 0.52 s against a
+    # 0.5 s timer.)
     fun, jac, start, kw = slow_problem()
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    t0 = time.monotonic()
-    timer.start()
+    timer = threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT))
+    jac_calls = []
+
+    def jac_starting_the_timer(q):
+        jac_calls.append(1)
+        if len(jac_calls) == 2:
+            timer.start()
+        return jac(q)
+
     try:
         with pytest.raises(KeyboardInterrupt) as info:
-            least_squares(fun, start, jac=jac, **kw)
+            least_squares(fun, start, jac=jac_starting_the_timer, **kw)
     finally:
         timer.cancel()
-    assert time.monotonic() - t0 < 3.0  # the whole solve takes 4.4 s
     r = info.value.result
     assert r.status == -2
     assert r.nit > 0

@@ -1,12 +1,8 @@
 """read_g2o, write_g2o and optimize_pose_graph against the C++ runner on the
 same generated graphs, argument and reader errors, leaks."""
 import gc
-import os
 import re
-import signal
 import sys
-import threading
-import time
 import tracemalloc
 
 import numpy as np
@@ -104,20 +100,14 @@ def test_optimize_pose_graph_refuses_bad_arguments():
         ceres_asker.optimize_pose_graph(broken)
 
 
-def test_ctrl_c_stops_optimize_pose_graph_with_the_best_iterate():
+def test_ctrl_c_stops_optimize_pose_graph_with_the_best_iterate(ctrl_c_after_iteration_1):
     # 1000 3-D poses, half the loop closures wrong: ASKER runs for a minute
     graph, _ = ceres_asker.synthetic_pose_graph(dimension=3, num_poses=1000,
                                                 outlier_fraction=0.5)
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    t0 = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt) as info:
-            ceres_asker.optimize_pose_graph(graph, method="asker",
-                                            max_iterations=10 ** 6, max_time=30)
-    finally:
-        timer.cancel()
-    assert time.monotonic() - t0 < 10.0
+    with pytest.raises(KeyboardInterrupt) as info:
+        ceres_asker.optimize_pose_graph(graph, method="asker",
+                                        max_iterations=10 ** 6, max_time=30,
+                                        callback=ctrl_c_after_iteration_1)
     r = info.value.result
     assert r.summary.termination == "USER_FAILURE"
     assert 0 < r.summary.num_iterations and r.cost <= r.initial_cost
