@@ -1009,6 +1009,7 @@ def targets_section(rows, gtsam_of, seeds, methods):
             cells.append(f"{ok} of {len(runs)}" + (f" ({ok / len(runs):.0%})" if runs else ""))
         out.append(f"| {label} | ≥ {target:.0%} | " + " | ".join(cells) + " |")
     out.append("")
+    out.extend(objective_failures(rows, bands, names))
     # Median ATE: among the methods whose every seed finished in the cell.
     n_cells = best_all = best_own = 0
     for key, cell in rows.items():
@@ -1043,6 +1044,46 @@ def targets_section(rows, gtsam_of, seeds, methods):
                f"{at_most} runs at or below (where GTSAM was stopped at its limit, against that "
                f"limit, a lower bound of its time), {over} above, {undecided} undecided "
                "(GTSAM stopped before 5× asker's time).")
+    out.append("")
+    return out
+
+
+def objective_failures(rows, bands, names):
+    """asker's failures that the objective itself explains, from the matrix's
+    own runs: in the same run (graph, outliers, seed) some method ended at a
+    failing point whose truncated Ψ is below Ψ at the reference, so the
+    reference is not Ψ's lowest point and a minimiser of Ψ is drawn away
+    from it. A lower bound: the probes of docs/POSE_GRAPH.md find more."""
+    out = []
+    for label, in_band, _ in bands:
+        failed = explained = 0
+        per_graph = {}
+        for (d, f, md), cell in rows.items():
+            if not in_band(f):
+                continue
+            for i, a in enumerate(cell.get("asker", [])):
+                if a.get("not_run") or a.get("success"):
+                    continue
+                failed += 1
+                ref_cost = a.get("own_cost_at_reference")
+                if ref_cost is None:
+                    continue
+                others = [cell[m][i] for m in names
+                          if m != "gtsam_gnc" and i < len(cell[m])]
+                if any("truncated_cost" in r and not r.get("success") and
+                       r["truncated_cost"] < ref_cost for r in others):
+                    explained += 1
+                    per_graph[d] = per_graph.get(d, 0) + 1
+        where = ", ".join(f"{d} {n}" for d, n in per_graph.items())
+        runs = sum(1 for (d, f, md), cell in rows.items() if in_band(f)
+                   for a in cell.get("asker", []) if not a.get("not_run"))
+        out.append(f"- asker's failures {label} that the objective explains: {explained} "
+                   f"of {failed}" + (f" ({where})" if where else "") +
+                   ": in each, some method's result fails with a truncated Ψ below Ψ at "
+                   "the reference, so the reference is not Ψ's lowest point there. A "
+                   "minimiser of Ψ that always reached its lowest point (and that point "
+                   f"failing there too) would succeed in at most {runs - explained} of "
+                   f"these {runs} runs.")
     out.append("")
     return out
 
