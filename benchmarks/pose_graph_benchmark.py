@@ -1012,19 +1012,39 @@ def targets_section(rows, gtsam_of, seeds, methods):
     out.extend(objective_failures(rows, bands, names))
     # Median ATE: among the methods whose every seed finished in the cell.
     n_cells = best_all = best_own = 0
+    lower_psi = higher_psi = gtsam_best = 0  # the cells where asker misses, by why
     for key, cell in rows.items():
         med = {m: median([r["ate"] for r in cell[m]]) for m in names
                if len(cell[m]) == len(seeds) and all(finished(r) for r in cell[m])}
         if "asker" not in med:
             continue
         n_cells += 1
-        best_all += med["asker"] <= 1.1 * min(med.values())
+        best = min(med, key=med.get)
+        within = med["asker"] <= 1.1 * med[best]
+        best_all += within
         own = [v for m, v in med.items() if m != "gtsam_gnc"]
         best_own += med["asker"] <= 1.1 * min(own)
+        if within:
+            continue
+        # GTSAM's truncated Ψ is not recorded: against it, Ψ at the
+        # reference (ATE 0) stands in, the point of lowest ATE there is.
+        gtsam_best += best == "gtsam_gnc"
+        other = ([r.get("own_cost_at_reference") for r in cell["asker"]]
+                 if best == "gtsam_gnc" else [r.get("truncated_cost") for r in cell[best]])
+        if median([r.get("truncated_cost") for r in cell["asker"]]) <= median(other):
+            lower_psi += 1
+        else:
+            higher_psi += 1
     out.append(f"- Median ATE best or within 10 % of the best (target: ≥ 80 % of cells): "
                f"asker in {best_all} of {n_cells} cells ({best_all / max(1, n_cells):.0%}); "
                f"among the project's own methods alone {best_own} of {n_cells}. A method "
                "enters a cell's comparison only if all its seeds finished there.")
+    out.append(f"- Of the {n_cells - best_all} cells where asker misses it: in {lower_psi} "
+               "asker's median truncated Ψ is at or below that of the method with the lowest "
+               "median ATE (the prescribed objective prefers asker's results; that method "
+               f"minimises another), in {higher_psi} above it (asker the worse minimiser of Ψ "
+               f"there). Where that method is GTSAM's GNC ({gtsam_best} cells), whose Ψ is not "
+               "recorded, the comparison is with Ψ at the reference itself (ATE 0).")
     # Time: ASKER against GTSAM on the same graph (same seed, same outliers).
     at_most = over = undecided = 0
     for (d, f, md, seed), g in gtsam_of.items():
