@@ -5,7 +5,6 @@
 #include <bzlib.h>
 #include <sys/resource.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -368,13 +367,16 @@ TEST(BalProblemLoad, HeaderClaimsMoreObservationsThanPresent) {
   EXPECT_TRUE(Rejected("more_obs.txt", Join(Replace(1, "4 5 7")), {":8:", "observation 6"}));
 }
 
-TEST(BalProblemLoad, HugeHeaderCountFailsFast) {
-  const auto start = std::chrono::steady_clock::now();
+TEST(BalProblemLoad, HugeHeaderCountDoesNotAllocate) {
+  // Trusting the header would reserve storage for 2e9 observations. (How
+  // fast the error comes is benchmarks/io_benchmark's BalHugeHeader.)
+  rusage before;
+  getrusage(RUSAGE_SELF, &before);
   EXPECT_TRUE(Rejected("huge.txt", "3 4 2000000000\n0 0 1 1\n",
                  {":2:", "observation 1", "end of file", "claims", "2000000000"}));
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 1.0);
+  rusage after;
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024) << "KiB of peak memory added";
 }
 
 TEST(BalProblemLoad, HugeHeaderCountInBz2DoesNotAllocate) {
@@ -386,11 +388,7 @@ TEST(BalProblemLoad, HugeHeaderCountInBz2DoesNotAllocate) {
   WriteBz2(path, "2000000 2000000 2000000000\n0 0 1 1\n");
   BalProblem problem;
   std::string error;
-  const auto start = std::chrono::steady_clock::now();
   EXPECT_FALSE(BalProblem::Load(path, &problem, &error));
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 1.0);
   EXPECT_THAT(error, HasSubstr("huge.txt.bz2:2:"));
   EXPECT_THAT(error, HasSubstr("observation 1"));
   rusage after;

@@ -4,7 +4,6 @@
 // no-overwrite rule, and the shared real models when they are present.
 #include "examples/colmap/model_io.h"
 
-#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -330,9 +329,10 @@ TEST_F(ColmapBinaryReader, RejectsNonFiniteValues) {
 }
 
 // ---------------------------------------------------------------------------
-// Size: a model of about 100 k observations reads and writes quickly.
+// Size: a model of about 100 k observations round-trips in both formats.
+// (Its time is benchmarks/io_benchmark's ColmapWrite and ColmapRead.)
 
-TEST(ColmapModelIo, LargeModelReadsAndWritesQuickly) {
+TEST(ColmapModelIo, LargeModelRoundTrips) {
   SyntheticModelOptions options;
   options.num_points = 9000;
   const Model model = MakeSyntheticModel(options);
@@ -340,18 +340,10 @@ TEST(ColmapModelIo, LargeModelReadsAndWritesQuickly) {
   ScopedTempDir dir;
   for (ModelFormat format : {ModelFormat::kText, ModelFormat::kBinary}) {
     std::string error;
-    auto start = std::chrono::steady_clock::now();
     ASSERT_TRUE(WriteModel(model, dir.path(), format, false, &error)) << error;
-    const double write = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     Model read;
-    start = std::chrono::steady_clock::now();
     ASSERT_TRUE(ReadModel(dir.path(), format, &read, &error)) << error;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    EXPECT_TRUE(read == model);
-    // The target is 1 s each; 5 s leaves room for a loaded machine
-    // and still catches anything quadratic.
-    EXPECT_LT(write, 5.0) << ModelFormatToString(format);
-    EXPECT_LT(seconds, 5.0) << ModelFormatToString(format);
+    EXPECT_TRUE(read == model) << ModelFormatToString(format);
   }
 }
 

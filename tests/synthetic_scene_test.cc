@@ -2,7 +2,6 @@
 #include "examples/bal/synthetic_scene.h"
 
 #include <algorithm>
-#include <chrono>
 #include <memory>
 #include <cmath>
 #include <vector>
@@ -232,13 +231,11 @@ TEST(SyntheticScene, ScalesToAMillionObservations) {
   SyntheticSceneOptions options;
   options.num_cameras = 50;
   options.num_points = 34000;
-  const auto start = std::chrono::steady_clock::now();
+  // (Its time is benchmarks/io_benchmark's SyntheticScene.)
   BalProblem truth;
   const BalProblem bal = MakeSyntheticScene(options, &truth);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GT(bal.num_observations(), 1000000);
-  EXPECT_LT(seconds, 5.0);
+  EXPECT_EQ(truth.num_observations(), bal.num_observations());
 }
 
 }  // namespace
