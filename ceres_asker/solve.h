@@ -20,9 +20,9 @@ namespace ceres_asker {
 /// The problem is not modified except for the values of its (non-constant)
 /// parameter blocks, which end at the iterate with the lowest cost seen.
 /// Residual blocks, parameter blocks, cost functions, losses, manifolds,
-/// bounds and ownership are untouched. Cost functions are called directly
-/// (with the parameter blocks the problem holds), so they must not rely on
-/// the problem's EvaluationCallback.
+/// bounds and ownership are untouched. Cost functions are called with the
+/// parameter blocks the problem holds, after the problem's
+/// EvaluationCallback (if any) has been told, as ceres::Solve tells it.
 ///
 /// Neither pointer is owned. summary must not be null.
 void Solve(const Options& options, ceres::Problem* problem, Summary* summary);

@@ -59,6 +59,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/python_tests.cmake OPTIONAL)
 # Packaging: an install + find_package consumer project (cmake/).
 include(${PROJECT_SOURCE_DIR}/cmake/ConsumerTest.cmake OPTIONAL)
 ceres_asker_add_test(reliability_test reliability_test.cc)
+ceres_asker_add_test(evaluation_callback_test evaluation_callback_test.cc)
 if(CERES_ASKER_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -15,7 +15,8 @@ namespace ceres_asker {
 namespace internal {
 
 ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
-    : num_threads_(std::max(1, num_threads)),
+    : problem_(&problem),
+      num_threads_(std::max(1, num_threads)),
       pool_(std::make_unique<ThreadPool>(num_threads_)) {
   // Parameter blocks in order of first use by the residual blocks (which
   // Ceres keeps in insertion order), not in GetParameterBlocks' order: that
@@ -101,6 +102,20 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       robust_blocks_.push_back(static_cast<int>(i));
     }
   }
+  // The block with the fewest residuals x parameters tells the callback.
+  long best_size = -1;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    long size = 0;
+    for (int s : blocks_[i].cost_function->parameter_block_sizes()) size += s;
+    size *= std::max(1, blocks_[i].num_residuals);
+    if (best_size < 0 || size < best_size) {
+      best_size = size;
+      notify_block_ = ids[i];
+      notify_residuals_.assign(std::max(1, blocks_[i].num_residuals), 0.0);
+      notify_jacobians_.assign(std::max<size_t>(1, blocks_[i].parameter_blocks.size()),
+                               nullptr);
+    }
+  }
   {
     std::vector<const ceres::LossFunction*> losses(robust_blocks_.size());
     for (size_t k = 0; k < robust_blocks_.size(); ++k) {
@@ -132,6 +147,15 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   }
 }
 
+void ProblemData::PrepareForEvaluation(bool with_jacobians) {
+  if (notify_block_ == nullptr) return;
+  // Its result is not used: the pass evaluates this block again, and
+  // reports it if it fails.
+  problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
+                                  /*cost=*/nullptr, notify_residuals_.data(),
+                                  with_jacobians ? notify_jacobians_.data() : nullptr);
+}
+
 bool ProblemData::Evaluate(bool trial, bool with_jacobians,
                            std::string* error) {
   const int n = static_cast<int>(blocks_.size());
@@ -149,6 +173,7 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
           std::chrono::steady_clock::now()};
   if (with_jacobians) jacobians_valid_ = false;
   if (trial) trial_has_jacobians_ = false;
+  PrepareForEvaluation(with_jacobians);
   ParallelFor(pool(), n, [&](int c, int i) {
     const ResidualBlock& b = blocks_[i];
     const double** values = evaluation_parameters_.data() +

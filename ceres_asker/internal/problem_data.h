@@ -166,6 +166,22 @@ class ProblemData {
 
  private:
   bool Evaluate(bool trial, bool with_jacobians, std::string* error);
+  // Tells the problem's EvaluationCallback, if it has one, that the cost
+  // functions are about to be evaluated at the values now in the parameter
+  // arrays (with Jacobians or not), as Ceres does before each of its passes.
+  void PrepareForEvaluation(bool with_jacobians);
+
+  const ceres::Problem* problem_;  // not owned
+  // Ceres 2.1 does not say whether a problem has an EvaluationCallback, but
+  // Problem::EvaluateResidualBlock calls it (PrepareForEvaluation(jacobians
+  // != nullptr, true)) before it evaluates the block. So each pass starts
+  // with one such call on the problem's smallest block: the cost of one
+  // block's evaluation per pass, callback or not. Null without blocks.
+  ceres::ResidualBlockId notify_block_ = nullptr;
+  std::vector<double> notify_residuals_;
+  // All null: "with Jacobians" for the callback, while the block computes
+  // none of them for the call.
+  std::vector<double*> notify_jacobians_;
 
   std::vector<ParameterBlock> parameters_;
   std::vector<ResidualBlock> blocks_;

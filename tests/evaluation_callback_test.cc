@@ -1,0 +1,177 @@
+// The problem's EvaluationCallback (ceres::Problem::Options::
+// evaluation_callback) is told before every pass over the cost functions,
+// as ceres::Solve tells it, so that cost functions that read what it
+// prepared see the point they are evaluated at.
+#include <cmath>
+#include <vector>
+
+#include "ceres/ceres.h"
+#include "ceres_asker/ceres_asker.h"
+#include "gtest/gtest.h"
+
+namespace ceres_asker {
+namespace {
+
+// What the callback prepares: the line's parameters as they were at the
+// last PrepareForEvaluation, and whether Jacobians were announced.
+struct Prepared {
+  const double* ab = nullptr;  // the parameter block
+  double a = 0.0, b = 0.0;
+  bool jacobians = false;
+  int calls = 0;
+  int stale = 0;              // evaluations at a point not prepared
+  int unannounced_jacobians = 0;
+};
+
+class PrepareLine final : public ceres::EvaluationCallback {
+ public:
+  explicit PrepareLine(Prepared* prepared) : prepared_(prepared) {}
+  void PrepareForEvaluation(bool evaluate_jacobians, bool /*new_point*/) override {
+    prepared_->a = prepared_->ab[0];
+    prepared_->b = prepared_->ab[1];
+    prepared_->jacobians = evaluate_jacobians;
+    ++prepared_->calls;
+  }
+
+ private:
+  Prepared* prepared_;
+};
+
+// r = a x + b − y with a and b taken from the callback's copy, as a cost
+// function sharing precomputed state would; it counts the evaluations whose
+// parameters differ from that copy (the callback was not told).
+class SharedLineResidual final : public ceres::SizedCostFunction<1, 2> {
+ public:
+  SharedLineResidual(double x, double y, Prepared* prepared)
+      : x_(x), y_(y), prepared_(prepared) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    if (p[0][0] != prepared_->a || p[0][1] != prepared_->b) ++prepared_->stale;
+    const bool wants_jacobian = J != nullptr && J[0] != nullptr;
+    if (wants_jacobian && !prepared_->jacobians) ++prepared_->unannounced_jacobians;
+    r[0] = prepared_->a * x_ + prepared_->b - y_;
+    if (wants_jacobian) {
+      J[0][0] = x_;
+      J[0][1] = 1.0;
+    }
+    return true;
+  }
+
+ private:
+  double x_, y_;
+  Prepared* prepared_;
+};
+
+// The same residual from the parameters themselves.
+class LineResidual final : public ceres::SizedCostFunction<1, 2> {
+ public:
+  LineResidual(double x, double y) : x_(x), y_(y) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    r[0] = p[0][0] * x_ + p[0][1] - y_;
+    if (J != nullptr && J[0] != nullptr) {
+      J[0][0] = x_;
+      J[0][1] = 1.0;
+    }
+    return true;
+  }
+
+ private:
+  double x_, y_;
+};
+
+// y = 0.5 x − 2 on 40 points, every fourth one 3 above the line.
+struct LineFit {
+  double ab[2] = {0.0, 0.0};
+  Prepared prepared;
+  PrepareLine callback{&prepared};
+  ceres::Problem problem;
+
+  explicit LineFit(bool shared)
+      : problem([this, shared] {
+          ceres::Problem::Options options;
+          if (shared) options.evaluation_callback = &callback;
+          return options;
+        }()) {
+    prepared.ab = ab;
+    for (int i = 0; i < 40; ++i) {
+      const double x = -2.0 + 4.0 * i / 39.0;
+      const double y = 0.5 * x - 2.0 + (i % 4 == 1 ? 3.0 : 0.0);
+      ceres::CostFunction* cost = shared
+          ? static_cast<ceres::CostFunction*>(new SharedLineResidual(x, y, &prepared))
+          : new LineResidual(x, y);
+      problem.AddResidualBlock(cost, new ceres::CauchyLoss(0.5), ab);
+    }
+  }
+};
+
+struct Case {
+  Method method;
+  StepLinearSolver step_solver;
+  ScaleHandling scales;
+  int threads;
+};
+
+class EvaluationCallbackTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(EvaluationCallbackTest, IsToldBeforeEveryPassAndGivesTheDirectResult) {
+  const Case c = GetParam();
+  Options options;
+  options.method = c.method;
+  options.step_linear_solver = c.step_solver;
+  options.scale_handling = c.scales;
+  options.solver_options.num_threads = c.threads;
+  options.max_num_iterations = 40;
+
+  LineFit shared(true);
+  Summary shared_summary;
+  Solve(options, &shared.problem, &shared_summary);
+  LineFit direct(false);
+  Summary direct_summary;
+  Solve(options, &direct.problem, &direct_summary);
+
+  ASSERT_TRUE(shared_summary.IsSolutionUsable()) << shared_summary.message;
+  EXPECT_GT(shared.prepared.calls, 0);
+  EXPECT_EQ(shared.prepared.stale, 0);
+  EXPECT_EQ(shared.prepared.unannounced_jacobians, 0);
+  // The callback changes nothing the solver computes.
+  EXPECT_EQ(shared.ab[0], direct.ab[0]);
+  EXPECT_EQ(shared.ab[1], direct.ab[1]);
+  EXPECT_EQ(shared_summary.final_cost, direct_summary.final_cost);
+  EXPECT_EQ(shared_summary.iterations.size(), direct_summary.iterations.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryMethod, EvaluationCallbackTest,
+    ::testing::Values(
+        Case{Method::kAsker, StepLinearSolver::kNative, ScaleHandling::kEliminated, 1},
+        Case{Method::kAsker, StepLinearSolver::kNative, ScaleHandling::kEliminated, 2},
+        Case{Method::kAsker, StepLinearSolver::kCeres, ScaleHandling::kEliminated, 1},
+        Case{Method::kAsker, StepLinearSolver::kCeres, ScaleHandling::kExplicitBlocks, 1},
+        Case{Method::kIrls, StepLinearSolver::kNative, ScaleHandling::kEliminated, 1},
+        Case{Method::kGnc, StepLinearSolver::kNative, ScaleHandling::kEliminated, 1},
+        Case{Method::kLmMoo, StepLinearSolver::kNative, ScaleHandling::kEliminated, 1},
+        Case{Method::kMhq, StepLinearSolver::kNative, ScaleHandling::kEliminated, 1},
+        Case{Method::kCeres, StepLinearSolver::kNative, ScaleHandling::kEliminated, 1}));
+
+TEST(EvaluationCallbackDropIn, IsToldAsCeresTellsIt) {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 40;
+  LineFit shared(true);
+  ceres::Solver::Summary shared_summary;
+  ceres_asker::Solve(options, &shared.problem, &shared_summary);
+  LineFit direct(false);
+  ceres::Solver::Summary direct_summary;
+  ceres_asker::Solve(options, &direct.problem, &direct_summary);
+
+  ASSERT_TRUE(shared_summary.IsSolutionUsable()) << shared_summary.message;
+  EXPECT_EQ(shared.prepared.stale, 0);
+  EXPECT_EQ(shared.prepared.unannounced_jacobians, 0);
+  EXPECT_EQ(shared.ab[0], direct.ab[0]);
+  EXPECT_EQ(shared.ab[1], direct.ab[1]);
+  // It found the line through the inliers, not the start.
+  EXPECT_NEAR(shared.ab[0], 0.5, 0.05);
+  EXPECT_NEAR(shared.ab[1], -2.0, 0.05);
+}
+
+}  // namespace
+}  // namespace ceres_asker
