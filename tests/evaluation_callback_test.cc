@@ -2,10 +2,12 @@
 // evaluation_callback) is told before every pass over the cost functions,
 // as ceres::Solve tells it, so that cost functions that read what it
 // prepared see the point they are evaluated at.
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "ceres/ceres.h"
+#include "ceres/rotation.h"
 #include "ceres_asker/ceres_asker.h"
 #include "gtest/gtest.h"
 
@@ -171,6 +173,128 @@ TEST(EvaluationCallbackDropIn, IsToldAsCeresTellsIt) {
   // It found the line through the inliers, not the start.
   EXPECT_NEAR(shared.ab[0], 0.5, 0.05);
   EXPECT_NEAR(shared.ab[1], -2.0, 0.05);
+}
+
+// A rotation fitted to pairs b_i = R a_i, a fifth of them wrong, on
+// QuaternionManifold: every block is on a manifold, so the block that tells
+// the callback is too.
+struct RotationFit {
+  double q[4] = {1.0, 0.0, 0.0, 0.0};
+  double prepared_q[4] = {0.0, 0.0, 0.0, 0.0};
+  int stale = 0;
+
+  class Callback final : public ceres::EvaluationCallback {
+   public:
+    explicit Callback(RotationFit* fit) : fit_(fit) {}
+    void PrepareForEvaluation(bool, bool) override {
+      std::copy(fit_->q, fit_->q + 4, fit_->prepared_q);
+    }
+
+   private:
+    RotationFit* fit_;
+  } callback{this};
+
+  struct Residual {
+    double a[3], b[3];
+    RotationFit* fit;
+    static double ValueOf(double x) { return x; }
+    template <typename J>
+    static double ValueOf(const J& x) { return x.a; }
+    template <typename T>
+    bool operator()(const T* q, T* r) const {
+      for (int k = 0; k < 4; ++k) {
+        if (ValueOf(q[k]) != fit->prepared_q[k]) {
+          ++fit->stale;
+          break;
+        }
+      }
+      const T a_t[3] = {T(a[0]), T(a[1]), T(a[2])};
+      T rotated[3];
+      ceres::QuaternionRotatePoint(q, a_t, rotated);
+      for (int k = 0; k < 3; ++k) r[k] = rotated[k] - T(b[k]);
+      return true;
+    }
+  };
+
+  ceres::Problem problem;
+  RotationFit()
+      : problem([this] {
+          ceres::Problem::Options options;
+          options.evaluation_callback = &callback;
+          return options;
+        }()) {
+    const double truth[4] = {std::cos(0.4), std::sin(0.4) * 0.6, std::sin(0.4) * 0.8, 0.0};
+    for (int i = 0; i < 30; ++i) {
+      Residual* residual = new Residual;
+      residual->fit = this;
+      residual->a[0] = std::cos(0.7 * i);
+      residual->a[1] = std::sin(0.7 * i);
+      residual->a[2] = 0.1 * (i % 7) - 0.3;
+      ceres::QuaternionRotatePoint(truth, residual->a, residual->b);
+      if (i % 5 == 3) residual->b[2] += 2.0;
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Residual, 3, 4>(residual),
+          new ceres::CauchyLoss(0.2), q);
+    }
+    problem.SetManifold(q, new ceres::QuaternionManifold);
+  }
+};
+
+TEST(EvaluationCallbackOnManifolds, IsToldWhenEveryBlockIsOnAManifold) {
+  for (Method method : {Method::kAsker, Method::kIrls}) {
+    SCOPED_TRACE(MethodToString(method));
+    RotationFit fit;
+    Options options;
+    options.method = method;
+    Summary summary;
+    Solve(options, &fit.problem, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.message;
+    EXPECT_EQ(fit.stale, 0);
+    EXPECT_NEAR(fit.q[0], std::cos(0.4), 1e-3);  // Cauchy leaves 1.4e-4
+  }
+}
+
+// Euclidean in 2-d, except that it has no PlusJacobian once x[0] > 0.3.
+class PickyManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 2; }
+  int TangentSize() const override { return 2; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    x_plus_delta[0] = x[0] + delta[0];
+    x_plus_delta[1] = x[1] + delta[1];
+    return true;
+  }
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    if (x[0] > 0.3) return false;
+    jacobian[0] = jacobian[3] = 1.0;
+    jacobian[1] = jacobian[2] = 0.0;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    y_minus_x[0] = y[0] - x[0];
+    y_minus_x[1] = y[1] - x[1];
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {
+    jacobian[0] = jacobian[3] = 1.0;
+    jacobian[1] = jacobian[2] = 0.0;
+    return true;
+  }
+};
+
+TEST(EvaluationCallbackOnManifolds, AManifoldWithoutPlusJacobianEndsNoRunAbnormally) {
+  // Problem::EvaluateResidualBlock CHECK-fails where a manifold's
+  // PlusJacobian fails; ceres_asker must refuse such a point instead (as
+  // Ceres' own evaluator does) and never abort. The line fit's slope
+  // wants 0.5, beyond where this manifold works.
+  LineFit fit(true);
+  fit.problem.SetManifold(fit.ab, new PickyManifold);
+  Options options;
+  Summary summary;
+  Solve(options, &fit.problem, &summary);
+  EXPECT_LE(fit.ab[0], 0.3);
+  EXPECT_TRUE(std::isfinite(summary.final_cost));
+  EXPECT_EQ(fit.prepared.stale, 0);
 }
 
 }  // namespace

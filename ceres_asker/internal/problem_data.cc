@@ -102,19 +102,36 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       robust_blocks_.push_back(static_cast<int>(i));
     }
   }
-  // The block with the fewest residuals x parameters tells the callback.
+  // The block that tells the callback: the one with the fewest residuals x
+  // parameters, preferring blocks on no (non-constant) manifold block, since
+  // EvaluateResidualBlock CHECK-fails where a manifold's PlusJacobian does.
   long best_size = -1;
+  bool best_on_manifold = true;
   for (size_t i = 0; i < ids.size(); ++i) {
     long size = 0;
-    for (int s : blocks_[i].cost_function->parameter_block_sizes()) size += s;
-    size *= std::max(1, blocks_[i].num_residuals);
-    if (best_size < 0 || size < best_size) {
-      best_size = size;
-      notify_block_ = ids[i];
-      notify_residuals_.assign(std::max(1, blocks_[i].num_residuals), 0.0);
-      notify_jacobians_.assign(std::max<size_t>(1, blocks_[i].parameter_blocks.size()),
-                               nullptr);
+    bool on_manifold = false;
+    for (int j : blocks_[i].parameter_blocks) {
+      size += parameters_[j].size;
+      on_manifold |= !parameters_[j].constant && parameters_[j].manifold != nullptr;
     }
+    size *= std::max(1, blocks_[i].num_residuals);
+    if (best_size < 0 || (best_on_manifold && !on_manifold) ||
+        (on_manifold == best_on_manifold && size < best_size)) {
+      best_size = size;
+      best_on_manifold = on_manifold;
+      notify_index_ = static_cast<int>(i);
+      notify_block_ = ids[i];
+    }
+  }
+  if (notify_block_ != nullptr) {
+    const ResidualBlock& b = blocks_[notify_index_];
+    notify_residuals_.assign(std::max(1, b.num_residuals), 0.0);
+    notify_jacobians_.assign(std::max<size_t>(1, b.parameter_blocks.size()), nullptr);
+    int plus = 0;
+    for (int j : b.parameter_blocks) {
+      plus = std::max(plus, parameters_[j].size * parameters_[j].tangent_size);
+    }
+    notify_plus_jacobian_.assign(best_on_manifold ? plus : 0, 0.0);
   }
   {
     std::vector<const ceres::LossFunction*> losses(robust_blocks_.size());
@@ -147,13 +164,23 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   }
 }
 
-void ProblemData::PrepareForEvaluation(bool with_jacobians) {
-  if (notify_block_ == nullptr) return;
+bool ProblemData::PrepareForEvaluation(bool with_jacobians) {
+  if (notify_block_ == nullptr) return true;
+  if (!notify_plus_jacobian_.empty()) {
+    // Where one of its manifolds cannot give a PlusJacobian, Ceres could not
+    // evaluate the point either (and EvaluateResidualBlock would abort).
+    for (int j : blocks_[notify_index_].parameter_blocks) {
+      const ParameterBlock& p = parameters_[j];
+      if (p.constant || p.manifold == nullptr) continue;
+      if (!p.manifold->PlusJacobian(p.values, notify_plus_jacobian_.data())) return false;
+    }
+  }
   // Its result is not used: the pass evaluates this block again, and
   // reports it if it fails.
   problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
                                   /*cost=*/nullptr, notify_residuals_.data(),
                                   with_jacobians ? notify_jacobians_.data() : nullptr);
+  return true;
 }
 
 bool ProblemData::Evaluate(bool trial, bool with_jacobians,
@@ -173,7 +200,13 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
           std::chrono::steady_clock::now()};
   if (with_jacobians) jacobians_valid_ = false;
   if (trial) trial_has_jacobians_ = false;
-  PrepareForEvaluation(with_jacobians);
+  if (!PrepareForEvaluation(with_jacobians)) {
+    if (error != nullptr) {
+      *error = "a manifold of residual block " + std::to_string(notify_index_) +
+               " could not compute its PlusJacobian at the point";
+    }
+    return false;
+  }
   ParallelFor(pool(), n, [&](int c, int i) {
     const ResidualBlock& b = blocks_[i];
     const double** values = evaluation_parameters_.data() +

@@ -169,7 +169,8 @@ class ProblemData {
   // Tells the problem's EvaluationCallback, if it has one, that the cost
   // functions are about to be evaluated at the values now in the parameter
   // arrays (with Jacobians or not), as Ceres does before each of its passes.
-  void PrepareForEvaluation(bool with_jacobians);
+  // False where a manifold of the telling block has no PlusJacobian there.
+  bool PrepareForEvaluation(bool with_jacobians);
 
   const ceres::Problem* problem_;  // not owned
   // Ceres 2.1 does not say whether a problem has an EvaluationCallback, but
@@ -178,7 +179,10 @@ class ProblemData {
   // with one such call on the problem's smallest block: the cost of one
   // block's evaluation per pass, callback or not. Null without blocks.
   ceres::ResidualBlockId notify_block_ = nullptr;
+  int notify_index_ = -1;
   std::vector<double> notify_residuals_;
+  // Scratch for its manifolds' PlusJacobians; empty if it is on none.
+  std::vector<double> notify_plus_jacobian_;
   // All null: "with Jacobians" for the callback, while the block computes
   // none of them for the call.
   std::vector<double*> notify_jacobians_;
