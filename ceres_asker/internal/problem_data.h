@@ -176,8 +176,9 @@ class ProblemData {
   // Ceres 2.1 does not say whether a problem has an EvaluationCallback, but
   // Problem::EvaluateResidualBlock calls it (PrepareForEvaluation(jacobians
   // != nullptr, true)) before it evaluates the block. So each pass starts
-  // with one such call on the problem's smallest block: the cost of one
-  // block's evaluation per pass, callback or not. Null without blocks.
+  // with one such call on a small block (the constructor says which): the
+  // cost of one block's evaluation per pass, callback or not. Null without
+  // blocks.
   ceres::ResidualBlockId notify_block_ = nullptr;
   int notify_index_ = -1;
   std::vector<double> notify_residuals_;
