@@ -21,6 +21,8 @@ struct Prepared {
   double a = 0.0, b = 0.0;
   bool jacobians = false;
   int calls = 0;
+  int same_point_calls = 0;   // new_evaluation_point = false
+  int false_same_point = 0;   // ... said where the point had changed
   int stale = 0;              // evaluations at a point not prepared
   int unannounced_jacobians = 0;
 };
@@ -28,7 +30,14 @@ struct Prepared {
 class PrepareLine final : public ceres::EvaluationCallback {
  public:
   explicit PrepareLine(Prepared* prepared) : prepared_(prepared) {}
-  void PrepareForEvaluation(bool evaluate_jacobians, bool /*new_point*/) override {
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_point) override {
+    if (!new_point) {
+      ++prepared_->same_point_calls;
+      if (prepared_->calls == 0 || prepared_->a != prepared_->ab[0] ||
+          prepared_->b != prepared_->ab[1]) {
+        ++prepared_->false_same_point;
+      }
+    }
     prepared_->a = prepared_->ab[0];
     prepared_->b = prepared_->ab[1];
     prepared_->jacobians = evaluate_jacobians;
@@ -132,6 +141,7 @@ TEST_P(EvaluationCallbackTest, IsToldBeforeEveryPassAndGivesTheDirectResult) {
 
   ASSERT_TRUE(shared_summary.IsSolutionUsable()) << shared_summary.message;
   EXPECT_GT(shared.prepared.calls, 0);
+  EXPECT_EQ(shared.prepared.false_same_point, 0);
   EXPECT_EQ(shared.prepared.stale, 0);
   EXPECT_EQ(shared.prepared.unannounced_jacobians, 0);
   // The callback changes nothing the solver computes.
@@ -139,6 +149,23 @@ TEST_P(EvaluationCallbackTest, IsToldBeforeEveryPassAndGivesTheDirectResult) {
   EXPECT_EQ(shared.ab[1], direct.ab[1]);
   EXPECT_EQ(shared_summary.final_cost, direct_summary.final_cost);
   EXPECT_EQ(shared_summary.iterations.size(), direct_summary.iterations.size());
+}
+
+TEST(EvaluationCallbackSamePoint, IsSaidWhenThePointIsUnchanged) {
+  // ASKER evaluates a kept trial's residuals and then, at the same point,
+  // its Jacobians (unless it evaluated them with the trial): Ceres calls
+  // that second PrepareForEvaluation with new_evaluation_point = false.
+  int same_point_calls = 0;
+  for (Method method : {Method::kAsker, Method::kIrls, Method::kMhq}) {
+    LineFit fit(true);
+    Options options;
+    options.method = method;
+    Summary summary;
+    Solve(options, &fit.problem, &summary);
+    EXPECT_EQ(fit.prepared.false_same_point, 0) << MethodToString(method);
+    same_point_calls += fit.prepared.same_point_calls;
+  }
+  EXPECT_GT(same_point_calls, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -168,6 +195,7 @@ TEST(EvaluationCallbackDropIn, IsToldAsCeresTellsIt) {
   ASSERT_TRUE(shared_summary.IsSolutionUsable()) << shared_summary.message;
   EXPECT_EQ(shared.prepared.stale, 0);
   EXPECT_EQ(shared.prepared.unannounced_jacobians, 0);
+  EXPECT_EQ(shared.prepared.false_same_point, 0);
   EXPECT_EQ(shared.ab[0], direct.ab[0]);
   EXPECT_EQ(shared.ab[1], direct.ab[1]);
   // It found the line through the inliers, not the start.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <unordered_map>
 
@@ -132,6 +133,7 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       plus = std::max(plus, parameters_[j].size * parameters_[j].tangent_size);
     }
     notify_plus_jacobian_.assign(best_on_manifold ? plus : 0, 0.0);
+    notify_state_.assign(ambient_size_, 0.0);
   }
   {
     std::vector<const ceres::LossFunction*> losses(robust_blocks_.size());
@@ -175,11 +177,29 @@ bool ProblemData::PrepareForEvaluation(bool with_jacobians) {
       if (!p.manifold->PlusJacobian(p.values, notify_plus_jacobian_.data())) return false;
     }
   }
+  // A new point unless the values are those of the last call, bit for bit
+  // (Ceres says new_evaluation_point = false when it evaluates the Jacobians
+  // at the point whose residuals it has just evaluated).
+  bool new_point = !notified_;
+  for (const ParameterBlock& p : parameters_) {
+    double* saved = notify_state_.data() + p.state_offset;
+    if (std::memcmp(saved, p.values, sizeof(double) * p.size) != 0) {
+      std::memcpy(saved, p.values, sizeof(double) * p.size);
+      new_point = true;
+    }
+  }
+  notified_ = true;
   // Its result is not used: the pass evaluates this block again, and
   // reports it if it fails.
-  problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
-                                  /*cost=*/nullptr, notify_residuals_.data(),
-                                  with_jacobians ? notify_jacobians_.data() : nullptr);
+  double** jacobians = with_jacobians ? notify_jacobians_.data() : nullptr;
+  if (new_point) {
+    problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
+                                    /*cost=*/nullptr, notify_residuals_.data(), jacobians);
+  } else {
+    problem_->EvaluateResidualBlockAssumingParametersUnchanged(
+        notify_block_, /*apply_loss_function=*/false, /*cost=*/nullptr,
+        notify_residuals_.data(), jacobians);
+  }
   return true;
 }
 

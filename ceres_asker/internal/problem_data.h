@@ -184,6 +184,10 @@ class ProblemData {
   std::vector<double> notify_residuals_;
   // Scratch for its manifolds' PlusJacobians; empty if it is on none.
   std::vector<double> notify_plus_jacobian_;
+  // The values at the last call (ambient state layout), to tell the
+  // callback whether the point is new.
+  std::vector<double> notify_state_;
+  bool notified_ = false;
   // All null: "with Jacobians" for the callback, while the block computes
   // none of them for the call.
   std::vector<double*> notify_jacobians_;
