@@ -3,7 +3,9 @@
 // as ceres::Solve tells it, so that cost functions that read what it
 // prepared see the point they are evaluated at.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "ceres/ceres.h"
@@ -21,23 +23,15 @@ struct Prepared {
   double a = 0.0, b = 0.0;
   bool jacobians = false;
   int calls = 0;
-  int same_point_calls = 0;   // new_evaluation_point = false
-  int false_same_point = 0;   // ... said where the point had changed
-  int stale = 0;              // evaluations at a point not prepared
-  int unannounced_jacobians = 0;
+  // Counted by the cost functions, on every thread of the solve.
+  std::atomic<int> stale{0};  // evaluations at a point not prepared
+  std::atomic<int> unannounced_jacobians{0};
 };
 
 class PrepareLine final : public ceres::EvaluationCallback {
  public:
   explicit PrepareLine(Prepared* prepared) : prepared_(prepared) {}
-  void PrepareForEvaluation(bool evaluate_jacobians, bool new_point) override {
-    if (!new_point) {
-      ++prepared_->same_point_calls;
-      if (prepared_->calls == 0 || prepared_->a != prepared_->ab[0] ||
-          prepared_->b != prepared_->ab[1]) {
-        ++prepared_->false_same_point;
-      }
-    }
+  void PrepareForEvaluation(bool evaluate_jacobians, bool /*new_point*/) override {
     prepared_->a = prepared_->ab[0];
     prepared_->b = prepared_->ab[1];
     prepared_->jacobians = evaluate_jacobians;
@@ -141,7 +135,6 @@ TEST_P(EvaluationCallbackTest, IsToldBeforeEveryPassAndGivesTheDirectResult) {
 
   ASSERT_TRUE(shared_summary.IsSolutionUsable()) << shared_summary.message;
   EXPECT_GT(shared.prepared.calls, 0);
-  EXPECT_EQ(shared.prepared.false_same_point, 0);
   EXPECT_EQ(shared.prepared.stale, 0);
   EXPECT_EQ(shared.prepared.unannounced_jacobians, 0);
   // The callback changes nothing the solver computes.
@@ -149,23 +142,6 @@ TEST_P(EvaluationCallbackTest, IsToldBeforeEveryPassAndGivesTheDirectResult) {
   EXPECT_EQ(shared.ab[1], direct.ab[1]);
   EXPECT_EQ(shared_summary.final_cost, direct_summary.final_cost);
   EXPECT_EQ(shared_summary.iterations.size(), direct_summary.iterations.size());
-}
-
-TEST(EvaluationCallbackSamePoint, IsSaidWhenThePointIsUnchanged) {
-  // ASKER evaluates a kept trial's residuals and then, at the same point,
-  // its Jacobians (unless it evaluated them with the trial): Ceres calls
-  // that second PrepareForEvaluation with new_evaluation_point = false.
-  int same_point_calls = 0;
-  for (Method method : {Method::kAsker, Method::kIrls, Method::kMhq}) {
-    LineFit fit(true);
-    Options options;
-    options.method = method;
-    Summary summary;
-    Solve(options, &fit.problem, &summary);
-    EXPECT_EQ(fit.prepared.false_same_point, 0) << MethodToString(method);
-    same_point_calls += fit.prepared.same_point_calls;
-  }
-  EXPECT_GT(same_point_calls, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -195,7 +171,6 @@ TEST(EvaluationCallbackDropIn, IsToldAsCeresTellsIt) {
   ASSERT_TRUE(shared_summary.IsSolutionUsable()) << shared_summary.message;
   EXPECT_EQ(shared.prepared.stale, 0);
   EXPECT_EQ(shared.prepared.unannounced_jacobians, 0);
-  EXPECT_EQ(shared.prepared.false_same_point, 0);
   EXPECT_EQ(shared.ab[0], direct.ab[0]);
   EXPECT_EQ(shared.ab[1], direct.ab[1]);
   // It found the line through the inliers, not the start.
@@ -282,9 +257,11 @@ TEST(EvaluationCallbackOnManifolds, IsToldWhenEveryBlockIsOnAManifold) {
   }
 }
 
-// Euclidean in 2-d, except that it has no PlusJacobian once x[0] > 0.3.
+// Euclidean in 2-d, except that it has no PlusJacobian once x[0] > 0.3:
+// it returns false, or (nan) true with a NaN in the matrix.
 class PickyManifold final : public ceres::Manifold {
  public:
+  explicit PickyManifold(bool nan) : nan_(nan) {}
   int AmbientSize() const override { return 2; }
   int TangentSize() const override { return 2; }
   bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
@@ -293,10 +270,11 @@ class PickyManifold final : public ceres::Manifold {
     return true;
   }
   bool PlusJacobian(const double* x, double* jacobian) const override {
-    if (x[0] > 0.3) return false;
     jacobian[0] = jacobian[3] = 1.0;
     jacobian[1] = jacobian[2] = 0.0;
-    return true;
+    if (x[0] <= 0.3) return true;
+    jacobian[1] = std::numeric_limits<double>::quiet_NaN();
+    return nan_;
   }
   bool Minus(const double* y, const double* x, double* y_minus_x) const override {
     y_minus_x[0] = y[0] - x[0];
@@ -308,6 +286,9 @@ class PickyManifold final : public ceres::Manifold {
     jacobian[1] = jacobian[2] = 0.0;
     return true;
   }
+
+ private:
+  bool nan_;
 };
 
 TEST(EvaluationCallbackOnManifolds, AManifoldWithoutPlusJacobianEndsNoRunAbnormally) {
@@ -315,14 +296,59 @@ TEST(EvaluationCallbackOnManifolds, AManifoldWithoutPlusJacobianEndsNoRunAbnorma
   // PlusJacobian fails; ceres_asker must refuse such a point instead (as
   // Ceres' own evaluator does) and never abort. The line fit's slope
   // wants 0.5, beyond where this manifold works.
-  LineFit fit(true);
-  fit.problem.SetManifold(fit.ab, new PickyManifold);
-  Options options;
-  Summary summary;
-  Solve(options, &fit.problem, &summary);
-  EXPECT_LE(fit.ab[0], 0.3);
-  EXPECT_TRUE(std::isfinite(summary.final_cost));
-  EXPECT_EQ(fit.prepared.stale, 0);
+  for (bool nan : {false, true}) {
+    SCOPED_TRACE(nan ? "PlusJacobian writes a NaN" : "PlusJacobian returns false");
+    LineFit fit(true);
+    fit.problem.SetManifold(fit.ab, new PickyManifold(nan));
+    Options options;
+    Summary summary;
+    Solve(options, &fit.problem, &summary);
+    EXPECT_LE(fit.ab[0], 0.3);
+    EXPECT_GT(fit.ab[0], 0.2) << "it moved towards 0.5 as far as it could";
+    EXPECT_TRUE(std::isfinite(summary.final_cost));
+    EXPECT_LT(summary.final_cost, summary.initial_cost);
+    EXPECT_EQ(fit.prepared.stale, 0);
+  }
+}
+
+// r = a x + b − y, writing its Jacobian whenever it is asked for one at all
+// (J != nullptr), without looking at J[0]: correct under Ceres, which never
+// passes a null entry for a block that is not constant.
+class TrustingLineResidual final : public ceres::SizedCostFunction<1, 2> {
+ public:
+  TrustingLineResidual(double x, double y) : x_(x), y_(y) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    r[0] = p[0][0] * x_ + p[0][1] - y_;
+    if (J != nullptr) {
+      J[0][0] = x_;
+      J[0][1] = 1.0;
+    }
+    return true;
+  }
+
+ private:
+  double x_, y_;
+};
+
+TEST(EvaluationCallbackTelling, NeverHandsANullJacobianForAFreeBlock) {
+  // On a manifold and off one: the telling call is made either way.
+  for (bool on_manifold : {false, true}) {
+    SCOPED_TRACE(on_manifold ? "on a manifold" : "on none");
+    double ab[2] = {0.0, 0.0};
+    ceres::Problem problem;
+    for (int i = 0; i < 40; ++i) {
+      const double x = -2.0 + 4.0 * i / 39.0;
+      problem.AddResidualBlock(
+          new TrustingLineResidual(x, 0.5 * x - 2.0 + (i % 4 == 1 ? 3.0 : 0.0)),
+          new ceres::CauchyLoss(0.5), ab);
+    }
+    if (on_manifold) problem.SetManifold(ab, new ceres::EuclideanManifold<2>);
+    Options options;
+    Summary summary;
+    Solve(options, &problem, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.message;
+    EXPECT_NEAR(ab[0], 0.5, 0.05);
+  }
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <sstream>
 #include <unordered_map>
 
@@ -104,8 +103,11 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
     }
   }
   // The block that tells the callback: the one with the fewest residuals x
-  // parameters, preferring blocks on no (non-constant) manifold block, since
-  // EvaluateResidualBlock CHECK-fails where a manifold's PlusJacobian does.
+  // parameters, preferring blocks on no (non-constant) manifold block. Such a
+  // block's evaluation through Problem::EvaluateResidualBlock is its
+  // evaluation in the pass (Ceres hands the cost function the pass's own
+  // buffers, as ProblemData does), and Ceres' ParameterBlock::SetState, which
+  // it CHECKs, has no manifold to fail on.
   long best_size = -1;
   bool best_on_manifold = true;
   for (size_t i = 0; i < ids.size(); ++i) {
@@ -124,16 +126,30 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       notify_block_ = ids[i];
     }
   }
-  if (notify_block_ != nullptr) {
+  notify_on_manifold_ = notify_block_ != nullptr && best_on_manifold;
+  if (notify_on_manifold_) {
+    // Scratch for the call's results (tangent-space Jacobians, as Ceres
+    // returns them, never null for a non-constant block: cost functions may
+    // rely on that) and for the PlusJacobian checks.
     const ResidualBlock& b = blocks_[notify_index_];
     notify_residuals_.assign(std::max(1, b.num_residuals), 0.0);
-    notify_jacobians_.assign(std::max<size_t>(1, b.parameter_blocks.size()), nullptr);
-    int plus = 0;
+    int jacobian = 0, plus = 0;
     for (int j : b.parameter_blocks) {
-      plus = std::max(plus, parameters_[j].size * parameters_[j].tangent_size);
+      const ParameterBlock& p = parameters_[j];
+      if (p.constant) continue;
+      jacobian += b.num_residuals * p.tangent_size;
+      plus = std::max(plus, p.size * p.tangent_size);
     }
-    notify_plus_jacobian_.assign(best_on_manifold ? plus : 0, 0.0);
-    notify_state_.assign(ambient_size_, 0.0);
+    notify_jacobian_values_.assign(std::max(1, jacobian), 0.0);
+    notify_plus_jacobian_.assign(std::max(1, plus), 0.0);
+    notify_jacobians_.assign(b.parameter_blocks.size(), nullptr);
+    int offset = 0;
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      const ParameterBlock& p = parameters_[b.parameter_blocks[k]];
+      if (p.constant) continue;
+      notify_jacobians_[k] = notify_jacobian_values_.data() + offset;
+      offset += b.num_residuals * p.tangent_size;
+    }
   }
   {
     std::vector<const ceres::LossFunction*> losses(robust_blocks_.size());
@@ -166,40 +182,28 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   }
 }
 
-bool ProblemData::PrepareForEvaluation(bool with_jacobians) {
-  if (notify_block_ == nullptr) return true;
-  if (!notify_plus_jacobian_.empty()) {
-    // Where one of its manifolds cannot give a PlusJacobian, Ceres could not
-    // evaluate the point either (and EvaluateResidualBlock would abort).
-    for (int j : blocks_[notify_index_].parameter_blocks) {
-      const ParameterBlock& p = parameters_[j];
-      if (p.constant || p.manifold == nullptr) continue;
-      if (!p.manifold->PlusJacobian(p.values, notify_plus_jacobian_.data())) return false;
+bool ProblemData::TellOnManifold(bool with_jacobians) {
+  // Ceres' SetState CHECK-fails unless each manifold's PlusJacobian returns
+  // true and writes finite values everywhere (it pre-fills the matrix with
+  // 1e302 and checks); where it would, the point is refused, as Ceres'
+  // evaluator refuses it.
+  constexpr double kUnwritten = 1e302;
+  for (int j : blocks_[notify_index_].parameter_blocks) {
+    const ParameterBlock& p = parameters_[j];
+    if (p.constant || p.manifold == nullptr) continue;
+    const int size = p.size * p.tangent_size;
+    std::fill(notify_plus_jacobian_.begin(), notify_plus_jacobian_.begin() + size, kUnwritten);
+    if (!p.manifold->PlusJacobian(p.values, notify_plus_jacobian_.data())) return false;
+    for (int k = 0; k < size; ++k) {
+      const double v = notify_plus_jacobian_[k];
+      if (!std::isfinite(v) || v == kUnwritten) return false;
     }
   }
-  // A new point unless the values are those of the last call, bit for bit
-  // (Ceres says new_evaluation_point = false when it evaluates the Jacobians
-  // at the point whose residuals it has just evaluated).
-  bool new_point = !notified_;
-  for (const ParameterBlock& p : parameters_) {
-    double* saved = notify_state_.data() + p.state_offset;
-    if (std::memcmp(saved, p.values, sizeof(double) * p.size) != 0) {
-      std::memcpy(saved, p.values, sizeof(double) * p.size);
-      new_point = true;
-    }
-  }
-  notified_ = true;
-  // Its result is not used: the pass evaluates this block again, and
+  // Its results are not used: the pass evaluates this block again, and
   // reports it if it fails.
-  double** jacobians = with_jacobians ? notify_jacobians_.data() : nullptr;
-  if (new_point) {
-    problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
-                                    /*cost=*/nullptr, notify_residuals_.data(), jacobians);
-  } else {
-    problem_->EvaluateResidualBlockAssumingParametersUnchanged(
-        notify_block_, /*apply_loss_function=*/false, /*cost=*/nullptr,
-        notify_residuals_.data(), jacobians);
-  }
+  problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
+                                  /*cost=*/nullptr, notify_residuals_.data(),
+                                  with_jacobians ? notify_jacobians_.data() : nullptr);
   return true;
 }
 
@@ -220,25 +224,12 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
           std::chrono::steady_clock::now()};
   if (with_jacobians) jacobians_valid_ = false;
   if (trial) trial_has_jacobians_ = false;
-  if (!PrepareForEvaluation(with_jacobians)) {
-    if (error != nullptr) {
-      *error = "a manifold of residual block " + std::to_string(notify_index_) +
-               " could not compute its PlusJacobian at the point";
-    }
-    return false;
-  }
-  ParallelFor(pool(), n, [&](int c, int i) {
+  // After a block's cost function ran (ok: it returned true): its squared
+  // norm, and whether its residuals and Jacobians are finite.
+  const auto finish = [&](int i, bool ok) {
     const ResidualBlock& b = blocks_[i];
-    const double** values = evaluation_parameters_.data() +
-                            static_cast<size_t>(c) * max_parameter_blocks_;
-    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
-      values[k] = parameters_[b.parameter_blocks[k]].values;
-    }
-    double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
-                b.residual_offset;
-    double** jac =
-        with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
-    bool ok = b.cost_function->Evaluate(values, r, jac);
+    const double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
+                      b.residual_offset;
     double sq = 0.0;
     for (int k = 0; k < b.num_residuals; ++k) sq += r[k] * r[k];
     ok = ok && std::isfinite(sq);
@@ -257,6 +248,38 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
     }
     (trial ? trial_squared_norms_ : squared_norms_)[i] = sq;
     block_ok_[i] = ok ? 1 : 0;
+  };
+  // First, on this thread, the call that tells the problem's
+  // EvaluationCallback (notify_block_ in the header).
+  int told = -1;
+  if (notify_block_ != nullptr && !notify_on_manifold_) {
+    const ResidualBlock& b = blocks_[notify_index_];
+    double* r = (trial ? trial_residuals_.data() : residuals_.data()) + b.residual_offset;
+    double** jac = with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
+    finish(notify_index_,
+           problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
+                                           /*cost=*/nullptr, r, jac));
+    told = notify_index_;
+  } else if (notify_on_manifold_ && !TellOnManifold(with_jacobians)) {
+    if (error != nullptr) {
+      *error = "a manifold of residual block " + std::to_string(notify_index_) +
+               " has no valid PlusJacobian at the point";
+    }
+    return false;
+  }
+  ParallelFor(pool(), n, [&](int c, int i) {
+    if (i == told) return;
+    const ResidualBlock& b = blocks_[i];
+    const double** values = evaluation_parameters_.data() +
+                            static_cast<size_t>(c) * max_parameter_blocks_;
+    for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
+      values[k] = parameters_[b.parameter_blocks[k]].values;
+    }
+    double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
+                b.residual_offset;
+    double** jac =
+        with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
+    finish(i, b.cost_function->Evaluate(values, r, jac));
   });
   for (int i = 0; i < n; ++i) {
     if (!block_ok_[i]) {

@@ -166,31 +166,36 @@ class ProblemData {
 
  private:
   bool Evaluate(bool trial, bool with_jacobians, std::string* error);
-  // Tells the problem's EvaluationCallback, if it has one, that the cost
-  // functions are about to be evaluated at the values now in the parameter
-  // arrays (with Jacobians or not), as Ceres does before each of its passes.
-  // False where a manifold of the telling block has no PlusJacobian there.
-  bool PrepareForEvaluation(bool with_jacobians);
+  // Where the block that tells the callback is on a manifold: checks its
+  // manifolds as Ceres will, then makes the call into scratch. False where
+  // Ceres could not evaluate the point (a PlusJacobian fails).
+  bool TellOnManifold(bool with_jacobians);
 
   const ceres::Problem* problem_;  // not owned
-  // Ceres 2.1 does not say whether a problem has an EvaluationCallback, but
-  // Problem::EvaluateResidualBlock calls it (PrepareForEvaluation(jacobians
-  // != nullptr, true)) before it evaluates the block. So each pass starts
-  // with one such call on a small block (the constructor says which): the
-  // cost of one block's evaluation per pass, callback or not. Null without
-  // blocks.
+  // The problem's EvaluationCallback must be told before every pass over the
+  // cost functions (PrepareForEvaluation, with or without Jacobians), as
+  // ceres::Solve tells it. Ceres 2.1 does not say whether a problem has one,
+  // but Problem::EvaluateResidualBlock calls it (PrepareForEvaluation(
+  // jacobians != nullptr, new_evaluation_point = true)) before it evaluates
+  // the block. So each pass begins, on the solving thread, by evaluating one
+  // small block through it (the constructor says which). Where that block
+  // is on no manifold, that is its evaluation in the pass, into the pass's
+  // buffers: nothing is evaluated twice. Where every block is on one (3-D
+  // pose graphs), the call goes to scratch and the block is evaluated again
+  // with the others; Ceres then allocates its scratch of more than 32
+  // doubles in the call (one allocation per pass). new_evaluation_point is
+  // always true: conservative, and no copy of the state is kept to tell.
+  // Null without blocks.
   ceres::ResidualBlockId notify_block_ = nullptr;
   int notify_index_ = -1;
+  bool notify_on_manifold_ = false;
+  // For a block on a manifold only: the call's residuals and tangent-space
+  // Jacobians (one pointer per parameter block, null for constant ones),
+  // and scratch for the PlusJacobian checks.
   std::vector<double> notify_residuals_;
-  // Scratch for its manifolds' PlusJacobians; empty if it is on none.
-  std::vector<double> notify_plus_jacobian_;
-  // The values at the last call (ambient state layout), to tell the
-  // callback whether the point is new.
-  std::vector<double> notify_state_;
-  bool notified_ = false;
-  // All null: "with Jacobians" for the callback, while the block computes
-  // none of them for the call.
+  std::vector<double> notify_jacobian_values_;
   std::vector<double*> notify_jacobians_;
+  std::vector<double> notify_plus_jacobian_;
 
   std::vector<ParameterBlock> parameters_;
   std::vector<ResidualBlock> blocks_;
