@@ -65,6 +65,7 @@ void ColmapWrite(benchmark::State& state) {
   const colmap::ModelFormat format = FormatOf(state);
   const std::string dir = ScratchDir() + "/write_" + colmap::ModelFormatToString(format);
   std::filesystem::create_directories(dir);
+  LargeModel();  // generated once, outside the timed loop
   std::string error;
   for (auto _ : state) {
     if (!colmap::WriteModel(LargeModel(), dir, format, /*overwrite=*/true, &error)) {

@@ -1029,9 +1029,10 @@ def targets_section(rows, gtsam_of, seeds, methods):
         # GTSAM's truncated Ψ is not recorded: against it, Ψ at the
         # reference (ATE 0) stands in, the point of lowest ATE there is.
         gtsam_best += best == "gtsam_gnc"
-        other = ([r.get("own_cost_at_reference") for r in cell["asker"]]
-                 if best == "gtsam_gnc" else [r.get("truncated_cost") for r in cell[best]])
-        if median([r.get("truncated_cost") for r in cell["asker"]]) <= median(other):
+        other = ([comparable_psi(r, "own_cost_at_reference") for r in cell["asker"]]
+                 if best == "gtsam_gnc"
+                 else [comparable_psi(r, "truncated_cost") for r in cell[best]])
+        if median([comparable_psi(r, "truncated_cost") for r in cell["asker"]]) <= median(other):
             lower_psi += 1
         else:
             higher_psi += 1
@@ -1068,6 +1069,16 @@ def targets_section(rows, gtsam_of, seeds, methods):
     return out
 
 
+def comparable_psi(r, key):
+    """r[key] as a truncated Ψ at the χ²(0.99) threshold, or None: the runner
+    writes truncated_cost always at that threshold but own_cost_at_reference
+    at the run's own rule, and −1 where the cost could not be evaluated."""
+    v = r.get(key)
+    if v is None or v < 0 or r.get("threshold_rule", "chi2_99") != "chi2_99":
+        return None
+    return v
+
+
 def objective_failures(rows, bands, names):
     """asker's failures that the objective itself explains, from the matrix's
     own runs: in the same run (graph, outliers, seed) some method ended at a
@@ -1085,13 +1096,14 @@ def objective_failures(rows, bands, names):
                 if a.get("not_run") or a.get("success"):
                     continue
                 failed += 1
-                ref_cost = a.get("own_cost_at_reference")
+                ref_cost = comparable_psi(a, "own_cost_at_reference")
                 if ref_cost is None:
                     continue
                 others = [cell[m][i] for m in names
                           if m != "gtsam_gnc" and i < len(cell[m])]
-                if any("truncated_cost" in r and not r.get("success") and
-                       r["truncated_cost"] < ref_cost for r in others):
+                if any(not r.get("success") and
+                       comparable_psi(r, "truncated_cost") is not None and
+                       comparable_psi(r, "truncated_cost") < ref_cost for r in others):
                     explained += 1
                     per_graph[d] = per_graph.get(d, 0) + 1
         where = ", ".join(f"{d} {n}" for d, n in per_graph.items())

@@ -276,8 +276,10 @@ TEST(NanResiduals, CeresStyleDropInSurvives) {
 
 class SleepyLineResidual final : public ceres::SizedCostFunction<1, 2> {
  public:
-  SleepyLineResidual(double x, double y) : x_(x), y_(y) {}
+  SleepyLineResidual(double x, double y, std::atomic<int>* calls)
+      : x_(x), y_(y), calls_(calls) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
+    ++*calls_;
     std::this_thread::sleep_for(std::chrono::microseconds(100));
     r[0] = p[0][0] * x_ + p[0][1] - y_;
     if (J != nullptr && J[0] != nullptr) {
@@ -289,10 +291,12 @@ class SleepyLineResidual final : public ceres::SizedCostFunction<1, 2> {
 
  private:
   double x_, y_;
+  std::atomic<int>* calls_;
 };
 
 struct SleepyProblem {
   double ab[2] = {-1.0, 3.0};
+  std::atomic<int> calls{0};  // of the cost functions, each sleeping >= 100 µs
   ceres::Problem problem;
   SleepyProblem() {
     const int n = 20;
@@ -300,7 +304,7 @@ struct SleepyProblem {
       const double x = -1.0 + 2.0 * i / (n - 1);
       double y = 0.5 * x - 2.0;
       if (i % 5 == 2) y += 4.0;
-      problem.AddResidualBlock(new SleepyLineResidual(x, y), new ceres::CauchyLoss(0.3), ab);
+      problem.AddResidualBlock(new SleepyLineResidual(x, y, &calls), new ceres::CauchyLoss(0.3), ab);
     }
   }
 };
@@ -333,11 +337,11 @@ TEST(TimeLimit, TinyLimitEndsUsableWithTheBestIterate) {
     // At least one step was taken, so "the best iterate" means something.
     ASSERT_GE(summary.iterations.size(), 2u);
     EXPECT_LT(summary.iterations.size(), static_cast<size_t>(kMaxIterations) + 1);
-    // It stopped soon after the limit, counted without a clock: every
-    // iteration evaluates the blocks at least once, which sleeps >= 2 ms, so
-    // more than 275 iterations would mean the solve ran on 0.5 s past the
-    // limit. A slow machine only lowers the count.
-    EXPECT_LE(summary.iterations.size(), static_cast<size_t>((kLimit + 0.5) / 0.002));
+    // It stopped soon after the limit, counted without a clock: every cost
+    // function call sleeps >= 100 µs on the solve's one thread, so more than
+    // 5 500 calls would mean the solve ran on 0.5 s past the limit, in its
+    // iterations or outside them. A slow machine only lowers the count.
+    EXPECT_LE(m.calls.load(), static_cast<int>((kLimit + 0.5) / 1e-4));
 
     EXPECT_TRUE(std::isfinite(m.ab[0]) && std::isfinite(m.ab[1]));
     double best = summary.iterations[0].cost;

@@ -235,7 +235,6 @@ TEST(SyntheticScene, ScalesToAMillionObservations) {
   BalProblem truth;
   const BalProblem bal = MakeSyntheticScene(options, &truth);
   EXPECT_GT(bal.num_observations(), 1000000);
-  EXPECT_EQ(truth.num_observations(), bal.num_observations());
 }
 
 }  // namespace

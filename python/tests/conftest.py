@@ -31,8 +31,9 @@ def ctrl_c_after_iteration_1():
     """A callback= for a solve: at the end of iteration 1 it starts a timer
     that sends SIGINT to this process 0.05 s later, while the solve runs on
     (mostly in C++ without the GIL). Started by the solve itself, the timer
-    cannot lose the race with a solve that ends early, as a timer started
-    before the call did (a 0.5 s timer against a solve of 0.52 s)."""
+    does not race the solve's set-up, as a timer started before the call
+    did (a 0.5 s timer against a solve of 0.52 s): the solves that use it
+    run on by themselves for 1.0–2.0 s after iteration 1 (2-core VM)."""
     timer = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT))
 
     def callback(info):

@@ -101,7 +101,8 @@ def test_optimize_pose_graph_refuses_bad_arguments():
 
 
 def test_ctrl_c_stops_optimize_pose_graph_with_the_best_iterate(ctrl_c_after_iteration_1):
-    # 1000 3-D poses, half the loop closures wrong: ASKER runs for a minute
+    # 1000 3-D poses, half the loop closures wrong: ASKER runs on for about
+    # 1 s after iteration 1 (2-core VM)
     graph, _ = ceres_asker.synthetic_pose_graph(dimension=3, num_poses=1000,
                                                 outlier_fraction=0.5)
     with pytest.raises(KeyboardInterrupt) as info:
