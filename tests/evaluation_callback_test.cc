@@ -311,6 +311,38 @@ TEST(EvaluationCallbackOnManifolds, AManifoldWithoutPlusJacobianEndsNoRunAbnorma
   }
 }
 
+// c − 1: a block on no manifold, which is then the one that tells the
+// callback, so that the picky manifold is met only by the pass itself.
+struct OffsetResidual {
+  template <typename T>
+  bool operator()(const T* c, T* r) const {
+    r[0] = c[0] - T(1.0);
+    return true;
+  }
+};
+
+TEST(EvaluationCallbackOnManifolds, AManifoldWithoutPlusJacobianElsewhereIsRefusedToo) {
+  // Ceres' evaluator refuses a point where any manifold's PlusJacobian is
+  // not valid (false, non-finite or unwritten), not only the telling
+  // block's: before, a NaN in it was taken, and ASKER ended at a = 0.5003
+  // "usable" where Ceres stops at 0.3.
+  for (Method method : {Method::kAsker, Method::kIrls}) {
+    SCOPED_TRACE(MethodToString(method));
+    LineFit fit(true);
+    fit.problem.SetManifold(fit.ab, new PickyManifold(/*nan=*/true));
+    double c = 0.0;
+    fit.problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<OffsetResidual, 1, 1>(new OffsetResidual), nullptr, &c);
+    Options options;
+    options.method = method;
+    Summary summary;
+    Solve(options, &fit.problem, &summary);
+    EXPECT_LE(fit.ab[0], 0.3);
+    EXPECT_GT(fit.ab[0], 0.2);
+    EXPECT_TRUE(std::isfinite(summary.final_cost));
+  }
+}
+
 // r = a x + b − y, writing its Jacobian whenever it is asked for one at all
 // (J != nullptr), without looking at J[0]: correct under Ceres, which never
 // passes a null entry for a block that is not constant.

@@ -102,26 +102,40 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
       robust_blocks_.push_back(static_cast<int>(i));
     }
   }
-  // The block that tells the callback: the one with the fewest residuals x
-  // parameters, preferring blocks on no (non-constant) manifold block. Such a
-  // block's evaluation through Problem::EvaluateResidualBlock is its
-  // evaluation in the pass (Ceres hands the cost function the pass's own
-  // buffers, as ProblemData does), and Ceres' ParameterBlock::SetState, which
-  // it CHECKs, has no manifold to fail on.
-  long best_size = -1;
+  // The block that tells the callback. First choice: a block on no
+  // non-constant manifold block, whose evaluation through
+  // Problem::EvaluateResidualBlock is its evaluation in the pass (Ceres hands
+  // the cost function the pass's own buffers, as ProblemData does) and whose
+  // ParameterBlock::SetState, which Ceres CHECKs, has no manifold to fail
+  // on. Then one for which Ceres allocates nothing: its ResidualBlock::
+  // Evaluate keeps on the stack up to 32 doubles of scratch (residuals x
+  // (1 + the sizes of its blocks with a manifold)) and up to 8 parameter
+  // blocks. Then the smallest scratch.
+  struct Rank {
+    bool on_free_manifold, allocates;
+    long scratch;
+    bool operator<(const Rank& o) const {
+      if (on_free_manifold != o.on_free_manifold) return !on_free_manifold;
+      if (allocates != o.allocates) return !allocates;
+      return scratch < o.scratch;
+    }
+  };
+  Rank best{true, true, 0};
   bool best_on_manifold = true;
   for (size_t i = 0; i < ids.size(); ++i) {
-    long size = 0;
-    bool on_manifold = false;
-    for (int j : blocks_[i].parameter_blocks) {
-      size += parameters_[j].size;
-      on_manifold |= !parameters_[j].constant && parameters_[j].manifold != nullptr;
+    const ResidualBlock& b = blocks_[i];
+    long scratch = 1;
+    bool on_free_manifold = false;
+    for (int j : b.parameter_blocks) {
+      const ParameterBlock& p = parameters_[j];
+      if (p.manifold != nullptr) scratch += p.size;
+      on_free_manifold |= !p.constant && p.manifold != nullptr;
     }
-    size *= std::max(1, blocks_[i].num_residuals);
-    if (best_size < 0 || (best_on_manifold && !on_manifold) ||
-        (on_manifold == best_on_manifold && size < best_size)) {
-      best_size = size;
-      best_on_manifold = on_manifold;
+    scratch *= std::max(1, b.num_residuals);
+    const Rank rank{on_free_manifold, scratch > 32 || b.parameter_blocks.size() > 8, scratch};
+    if (notify_block_ == nullptr || rank < best) {
+      best = rank;
+      best_on_manifold = on_free_manifold;
       notify_index_ = static_cast<int>(i);
       notify_block_ = ids[i];
     }
@@ -182,22 +196,32 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
   }
 }
 
-bool ProblemData::TellOnManifold(bool with_jacobians) {
-  // Ceres' SetState CHECK-fails unless each manifold's PlusJacobian returns
-  // true and writes finite values everywhere (it pre-fills the matrix with
-  // 1e302 and checks); where it would, the point is refused, as Ceres'
-  // evaluator refuses it.
+namespace {
+
+// Whether p's manifold has a PlusJacobian at p's values (written into
+// jacobian) as Ceres' ParameterBlock::SetState judges it: it pre-fills the
+// matrix with 1e302, and a PlusJacobian that returns false or leaves an
+// entry non-finite or unwritten makes the point one Ceres cannot evaluate.
+bool ValidPlusJacobian(const ParameterBlock& p, double* jacobian) {
   constexpr double kUnwritten = 1e302;
+  const int size = p.size * p.tangent_size;
+  std::fill(jacobian, jacobian + size, kUnwritten);
+  if (!p.manifold->PlusJacobian(p.values, jacobian)) return false;
+  for (int k = 0; k < size; ++k) {
+    if (!std::isfinite(jacobian[k]) || jacobian[k] == kUnwritten) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ProblemData::TellOnManifold(bool with_jacobians) {
+  // Ceres' SetState CHECK-fails where ValidPlusJacobian fails; such a point
+  // is refused instead, as Ceres' evaluator refuses it.
   for (int j : blocks_[notify_index_].parameter_blocks) {
     const ParameterBlock& p = parameters_[j];
     if (p.constant || p.manifold == nullptr) continue;
-    const int size = p.size * p.tangent_size;
-    std::fill(notify_plus_jacobian_.begin(), notify_plus_jacobian_.begin() + size, kUnwritten);
-    if (!p.manifold->PlusJacobian(p.values, notify_plus_jacobian_.data())) return false;
-    for (int k = 0; k < size; ++k) {
-      const double v = notify_plus_jacobian_[k];
-      if (!std::isfinite(v) || v == kUnwritten) return false;
-    }
+    if (!ValidPlusJacobian(p, notify_plus_jacobian_.data())) return false;
   }
   // Its results are not used: the pass evaluates this block again, and
   // reports it if it fails.
@@ -305,10 +329,7 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
 bool ProblemData::ComputePlusJacobians() {
   for (const ParameterBlock& p : parameters_) {
     if (p.constant || p.manifold == nullptr) continue;
-    if (!p.manifold->PlusJacobian(
-            p.values, plus_jacobians_.data() + p.plus_jacobian_offset)) {
-      return false;
-    }
+    if (!ValidPlusJacobian(p, plus_jacobians_.data() + p.plus_jacobian_offset)) return false;
   }
   return true;
 }

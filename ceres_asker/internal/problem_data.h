@@ -113,7 +113,8 @@ class ProblemData {
   // Copies the last trial's residuals and norms into the linearisation
   // buffers; the Jacobians are valid if the trial was evaluated with them.
   void AdoptTrialResiduals();
-  // Plus-Jacobians of the manifold blocks at the current values.
+  // Plus-Jacobians of the manifold blocks at the current values; false where
+  // one is not valid as Ceres judges it (false, non-finite or unwritten).
   bool ComputePlusJacobians();
   const double* plus_jacobian(int parameter_block) const {
     return plus_jacobians_.data() +
@@ -182,10 +183,11 @@ class ProblemData {
   // is on no manifold, that is its evaluation in the pass, into the pass's
   // buffers: nothing is evaluated twice. Where every block is on one (3-D
   // pose graphs), the call goes to scratch and the block is evaluated again
-  // with the others; Ceres then allocates its scratch of more than 32
-  // doubles in the call (one allocation per pass). new_evaluation_point is
-  // always true: conservative, and no copy of the state is kept to tell.
-  // Null without blocks.
+  // with the others. Ceres allocates in the call where the block needs more
+  // than 32 doubles of scratch or has more than 8 parameter blocks (a 3-D
+  // pose-graph edge: one allocation per pass); the choice avoids that where
+  // some block allows. new_evaluation_point is always true: conservative,
+  // and no copy of the state is kept to tell. Null without blocks.
   ceres::ResidualBlockId notify_block_ = nullptr;
   int notify_index_ = -1;
   bool notify_on_manifold_ = false;
