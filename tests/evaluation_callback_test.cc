@@ -12,6 +12,7 @@
 #include "ceres/rotation.h"
 #include "ceres_asker/ceres_asker.h"
 #include "gtest/gtest.h"
+#include "tests/line_residual.h"
 
 namespace ceres_asker {
 namespace {
@@ -51,13 +52,10 @@ class SharedLineResidual final : public ceres::SizedCostFunction<1, 2> {
       : x_(x), y_(y), prepared_(prepared) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     if (p[0][0] != prepared_->a || p[0][1] != prepared_->b) ++prepared_->stale;
-    const bool wants_jacobian = J != nullptr && J[0] != nullptr;
-    if (wants_jacobian && !prepared_->jacobians) ++prepared_->unannounced_jacobians;
-    r[0] = prepared_->a * x_ + prepared_->b - y_;
-    if (wants_jacobian) {
-      J[0][0] = x_;
-      J[0][1] = 1.0;
+    if (J != nullptr && J[0] != nullptr && !prepared_->jacobians) {
+      ++prepared_->unannounced_jacobians;
     }
+    testing_util::EvaluateLine(x_, y_, prepared_->a, prepared_->b, r, J);
     return true;
   }
 
@@ -71,11 +69,7 @@ class LineResidual final : public ceres::SizedCostFunction<1, 2> {
  public:
   LineResidual(double x, double y) : x_(x), y_(y) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    r[0] = p[0][0] * x_ + p[0][1] - y_;
-    if (J != nullptr && J[0] != nullptr) {
-      J[0][0] = x_;
-      J[0][1] = 1.0;
-    }
+    testing_util::EvaluateLine(x_, y_, p[0][0], p[0][1], r, J);
     return true;
   }
 

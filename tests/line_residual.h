@@ -15,6 +15,16 @@ struct LineResidual {
   double x, y;
 };
 
+// The same residual written out for a CostFunction::Evaluate of (a, b):
+// r[0], and its Jacobian row where J and J[0] are not null.
+inline void EvaluateLine(double x, double y, double a, double b, double* r, double** J) {
+  r[0] = a * x + b - y;
+  if (J != nullptr && J[0] != nullptr) {
+    J[0][0] = x;
+    J[0][1] = 1.0;
+  }
+}
+
 }  // namespace testing_util
 }  // namespace ceres_asker
 

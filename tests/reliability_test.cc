@@ -29,6 +29,7 @@
 #include "ceres_asker/ceres_asker.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/line_residual.h"
 
 namespace ceres_asker {
 namespace {
@@ -281,11 +282,7 @@ class SleepyLineResidual final : public ceres::SizedCostFunction<1, 2> {
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     ++*calls_;
     std::this_thread::sleep_for(std::chrono::microseconds(100));
-    r[0] = p[0][0] * x_ + p[0][1] - y_;
-    if (J != nullptr && J[0] != nullptr) {
-      J[0][0] = x_;
-      J[0][1] = 1.0;
-    }
+    testing_util::EvaluateLine(x_, y_, p[0][0], p[0][1], r, J);
     return true;
   }
 
