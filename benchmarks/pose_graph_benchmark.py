@@ -1085,30 +1085,31 @@ def objective_failures(rows, bands, names):
     failing point whose truncated Ψ is below Ψ at the reference, so the
     reference is not Ψ's lowest point and a minimiser of Ψ is drawn away
     from it. A lower bound: the probes of docs/POSE_GRAPH.md find more."""
+    def below(r, ref_cost):  # a failing result below Ψ at the reference
+        psi = comparable_psi(r, "truncated_cost")
+        return not r.get("success") and psi is not None and psi < ref_cost
+
     out = []
     for label, in_band, _ in bands:
-        failed = explained = 0
+        runs = failed = explained = 0
         per_graph = {}
         for (d, f, md), cell in rows.items():
             if not in_band(f):
                 continue
             for i, a in enumerate(cell.get("asker", [])):
-                if a.get("not_run") or a.get("success"):
+                if a.get("not_run"):
+                    continue
+                runs += 1
+                if a.get("success"):
                     continue
                 failed += 1
                 ref_cost = comparable_psi(a, "own_cost_at_reference")
-                if ref_cost is None:
-                    continue
-                others = [cell[m][i] for m in names
-                          if m != "gtsam_gnc" and i < len(cell[m])]
-                if any(not r.get("success") and
-                       comparable_psi(r, "truncated_cost") is not None and
-                       comparable_psi(r, "truncated_cost") < ref_cost for r in others):
+                if ref_cost is not None and any(
+                        below(cell[m][i], ref_cost) for m in names
+                        if m != "gtsam_gnc" and i < len(cell[m])):
                     explained += 1
                     per_graph[d] = per_graph.get(d, 0) + 1
         where = ", ".join(f"{d} {n}" for d, n in per_graph.items())
-        runs = sum(1 for (d, f, md), cell in rows.items() if in_band(f)
-                   for a in cell.get("asker", []) if not a.get("not_run"))
         out.append(f"- asker's failures {label} that the objective explains: {explained} "
                    f"of {failed}" + (f" ({where})" if where else "") +
                    ": in each, some method's result fails with a truncated Ψ below Ψ at "

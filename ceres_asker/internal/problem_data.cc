@@ -121,7 +121,6 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
     }
   };
   Rank best{true, true, 0};
-  bool best_on_manifold = true;
   for (size_t i = 0; i < ids.size(); ++i) {
     const ResidualBlock& b = blocks_[i];
     long scratch = 1;
@@ -135,12 +134,11 @@ ProblemData::ProblemData(const ceres::Problem& problem, int num_threads)
     const Rank rank{on_free_manifold, scratch > 32 || b.parameter_blocks.size() > 8, scratch};
     if (notify_block_ == nullptr || rank < best) {
       best = rank;
-      best_on_manifold = on_free_manifold;
       notify_index_ = static_cast<int>(i);
       notify_block_ = ids[i];
     }
   }
-  notify_on_manifold_ = notify_block_ != nullptr && best_on_manifold;
+  notify_on_manifold_ = notify_block_ != nullptr && best.on_free_manifold;
   if (notify_on_manifold_) {
     // Scratch for the call's results (tangent-space Jacobians, as Ceres
     // returns them, never null for a non-constant block: cost functions may
@@ -248,12 +246,18 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
           std::chrono::steady_clock::now()};
   if (with_jacobians) jacobians_valid_ = false;
   if (trial) trial_has_jacobians_ = false;
+  // Where block i's residuals (and, with_jacobians, Jacobians) go.
+  const auto residuals_of = [&](int i) {
+    return (trial ? trial_residuals_.data() : residuals_.data()) + blocks_[i].residual_offset;
+  };
+  const auto jacobians_of = [&](int i) {
+    return with_jacobians ? const_cast<double**>(blocks_[i].jacobian_pointers) : nullptr;
+  };
   // After a block's cost function ran (ok: it returned true): its squared
   // norm, and whether its residuals and Jacobians are finite.
   const auto finish = [&](int i, bool ok) {
     const ResidualBlock& b = blocks_[i];
-    const double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
-                      b.residual_offset;
+    const double* r = residuals_of(i);
     double sq = 0.0;
     for (int k = 0; k < b.num_residuals; ++k) sq += r[k] * r[k];
     ok = ok && std::isfinite(sq);
@@ -277,12 +281,10 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
   // EvaluationCallback (notify_block_ in the header).
   int told = -1;
   if (notify_block_ != nullptr && !notify_on_manifold_) {
-    const ResidualBlock& b = blocks_[notify_index_];
-    double* r = (trial ? trial_residuals_.data() : residuals_.data()) + b.residual_offset;
-    double** jac = with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
     finish(notify_index_,
            problem_->EvaluateResidualBlock(notify_block_, /*apply_loss_function=*/false,
-                                           /*cost=*/nullptr, r, jac));
+                                           /*cost=*/nullptr, residuals_of(notify_index_),
+                                           jacobians_of(notify_index_)));
     told = notify_index_;
   } else if (notify_on_manifold_ && !TellOnManifold(with_jacobians)) {
     if (error != nullptr) {
@@ -299,11 +301,7 @@ bool ProblemData::Evaluate(bool trial, bool with_jacobians,
     for (size_t k = 0; k < b.parameter_blocks.size(); ++k) {
       values[k] = parameters_[b.parameter_blocks[k]].values;
     }
-    double* r = (trial ? trial_residuals_.data() : residuals_.data()) +
-                b.residual_offset;
-    double** jac =
-        with_jacobians ? const_cast<double**>(b.jacobian_pointers) : nullptr;
-    finish(i, b.cost_function->Evaluate(values, r, jac));
+    finish(i, b.cost_function->Evaluate(values, residuals_of(i), jacobians_of(i)));
   });
   for (int i = 0; i < n; ++i) {
     if (!block_ok_[i]) {
